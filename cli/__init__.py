@@ -1,0 +1,1 @@
+"""Command-line entry points; installed as ``fluidrl.cli`` (see pyproject.toml)."""

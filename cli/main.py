@@ -1,0 +1,294 @@
+"""The ``fluidrl`` command: ``fluidrl <command> [overrides...]``.
+
+Each command is a Hydra job with its own primary config in ``conf/`` (``fluidrl bench`` composes
+``conf/bench.yaml``). A run goes in two steps:
+
+1. **Check.** The config is composed with Hydra's compose API and the user's overrides (every
+   combination of a ``--multirun`` sweep), then converted to typed objects through
+   ``fluidrl.app``. Any problem (bad override syntax, unknown key, wrong type, value out of range)
+   prints one line, ``fluidrl: <what to change>``, on stderr and exits with status 2 before Hydra
+   creates a run directory.
+2. **Run.** The same overrides go to a ``@hydra.main`` task function, so Hydra makes the run
+   directory (``outputs/<date>/<time>-<command>``, sweeps under ``outputs/multirun/``), sets up
+   logging and launches the jobs; the task hands the composed config and that directory to
+   ``fluidrl.app``.
+"""
+
+from __future__ import annotations
+
+import itertools
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, NoReturn
+
+EXIT_USAGE = 2
+"""Exit status for a bad command line or config (the same as argparse's)."""
+
+
+@dataclass(frozen=True)
+class Command:
+    """One subcommand: its one-line summary, its primary config, and the app functions it calls.
+
+    The functions are named rather than imported so that ``fluidrl --help`` imports nothing of the
+    library (whose solver package loads numba).
+    """
+
+    summary: str
+    config_name: str
+    """Primary config in conf/, without .yaml."""
+    check: str
+    """Function of fluidrl.app that builds the job's typed objects from the composed config."""
+    run: str
+    """Function of fluidrl.app that runs the job: ``run(cfg, output_dir)``."""
+    examples: tuple[str, ...] = ()
+
+
+COMMANDS = {
+    "bench": Command(
+        summary="benchmark the solver: run time against error, table + JSON + PNG",
+        config_name="bench",
+        check="bench_job",
+        run="run_bench",
+        examples=("fluidrl bench", "fluidrl bench solver.nx=320 bench.mode=full", "fluidrl bench --cfg job"),
+    ),
+}
+
+
+def _app_function(name: str) -> Callable[..., Any]:
+    from fluidrl import app
+
+    return getattr(app, name)
+
+
+# Hydra options passed through to @hydra.main, with whether each takes a value.
+_HYDRA_FLAGS = {
+    "-m": False,
+    "--multirun": False,
+    "--cfg": True,
+    "-c": True,
+    "--resolve": False,
+    "--package": True,
+    "-p": True,
+}
+
+
+def _fail(message: str) -> NoReturn:
+    """Print one line on stderr and exit with the usage status."""
+    print(f"fluidrl: {' '.join(message.split())}", file=sys.stderr)
+    raise SystemExit(EXIT_USAGE)
+
+
+def _top_help() -> str:
+    width = max(map(len, COMMANDS))
+    lines = [
+        "usage: fluidrl <command> [overrides...] [options]",
+        "",
+        "Fluid directed rigid body control with deep reinforcement learning (SIGGRAPH 2018).",
+        "",
+        "commands:",
+        *(f"  {name:<{width}}  {command.summary}" for name, command in COMMANDS.items()),
+        "",
+        "Run 'fluidrl <command> --help' for its overrides and config groups.",
+    ]
+    return "\n".join(lines)
+
+
+def _split_args(name: str, args: Sequence[str]) -> tuple[list[str], list[str], bool]:
+    """Separate Hydra options from overrides.
+
+    Returns:
+        (overrides, hydra_flags, multirun): the overrides in order, the Hydra options (with their
+        values) to pass through, and whether a sweep was asked for.
+    """
+    overrides: list[str] = []
+    flags: list[str] = []
+    it = iter(args)
+    for arg in it:
+        if not arg.startswith("-"):  # Hydra's overrides start with a key, '+' or '~'
+            overrides.append(arg)
+            continue
+        opt, eq, value = arg.partition("=")
+        if opt not in _HYDRA_FLAGS:
+            _fail(f"unknown option {arg} for 'fluidrl {name}' (see 'fluidrl {name} --help')")
+        flags.append(opt)
+        if _HYDRA_FLAGS[opt]:
+            if not eq:
+                value = next(it, None)
+                if value is None:
+                    _fail(f"option {opt} needs a value (see 'fluidrl {name} --help')")
+            flags.append(value)
+        elif eq:
+            _fail(f"option {opt} takes no value, got {arg}")
+    multirun = "-m" in flags or "--multirun" in flags
+    return overrides, flags, multirun
+
+
+def _describe(exc: BaseException) -> str:
+    """One line saying what is wrong with a config, from Hydra's or OmegaConf's exception."""
+    from hydra.errors import MissingConfigException
+    from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
+
+    # Hydra wraps OmegaConf's error (which knows the full key) in a composition error.
+    cause = exc.__cause__
+    if isinstance(cause, OmegaConfBaseException) and getattr(cause, "full_key", None):
+        if isinstance(cause, (ConfigKeyError, ConfigAttributeError)):
+            return f"unknown key {cause.full_key}"
+        return f"{cause.full_key}: {str(cause).strip().splitlines()[0]}"
+    if isinstance(exc, MissingConfigException) and exc.options is not None:
+        first = str(exc).strip().splitlines()[0]
+        options = ", ".join(exc.options)
+        return f"{first}; options: {options}"
+    # Otherwise the first paragraph of the message, whose lines are the hints Hydra gives.
+    paragraph = str(exc).strip().split("\n\n")[0]
+    return "; ".join(line.strip() for line in paragraph.splitlines() if line.strip())
+
+
+def _expand_sweeps(overrides: list[str], parser: Any) -> list[list[str]]:
+    """Every combination of a sweep's values, each as a plain list of overrides (Hydra's basic sweeper)."""
+    choices = []
+    for ov in parser.parse_overrides(overrides):
+        key = ov.get_key_element()
+        if ov.is_sweep_override():
+            if not ov.is_discrete_sweep():
+                _fail(f"override {ov.input_line}: only choice, range and glob sweeps can be checked")
+            choices.append([f"{key}={value}" for value in ov.sweep_string_iterator()])
+        else:
+            choices.append([ov.input_line])
+    return [list(combo) for combo in itertools.product(*choices)]
+
+
+def _check(command: Command, overrides: list[str], multirun: bool) -> None:
+    """Compose and type the config for every job the overrides describe; one-line exit on error."""
+    from hydra import compose, initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    from fluidrl.app import CONFIG_MODULE
+    from fluidrl.solver.config import ConfigError
+
+    check = _app_function(command.check)
+    with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
+        parser = OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
+        # Parse one at a time so that a syntax error names the override it is in.
+        for ov in overrides:
+            try:
+                parsed = parser.parse_override(ov)
+            except HydraException as exc:
+                _fail(f"cannot parse override {ov!r}: {str(exc).strip() or 'syntax error'}")
+            if parsed.is_sweep_override() and not multirun:
+                _fail(f"{ov} is a sweep: add -m (--multirun) for one job per value, or write key=[a,b] for a list")
+        jobs = _expand_sweeps(overrides, parser) if multirun else [overrides]
+        for job in jobs:
+            try:
+                check(compose(command.config_name, overrides=job))
+            except ConfigError as exc:
+                _fail(str(exc))
+            except (HydraException, OmegaConfBaseException) as exc:
+                _fail(_describe(exc))
+
+
+def _group_help(command: Command) -> list[str]:
+    """The config groups a command composes, each with its choice and the options on offer."""
+    from hydra import compose, initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+
+    from fluidrl.app import CONFIG_MODULE
+
+    with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
+        cfg = compose(command.config_name, return_hydra_config=True)
+        loader = GlobalHydra.instance().config_loader()
+        lines = []
+        for group, choice in cfg.hydra.runtime.choices.items():
+            if group.startswith("hydra/"):
+                continue
+            options = ", ".join(loader.get_group_options(group))
+            lines.append(f"  {group}={choice}  (options: {options})")
+        sections = [f"  {key}: {', '.join(map(str, cfg[key]))}" for key in cfg if key != "hydra"]
+    return ["config groups (conf/<group>/<option>.yaml):", *lines, "", "sections and their keys:", *sections]
+
+
+def _command_help(name: str, command: Command) -> str:
+    lines = [
+        f"usage: fluidrl {name} [key=value ...] [group=option ...] [-m] [--cfg job|hydra|all] [--resolve]",
+        "",
+        command.summary,
+        "",
+        "overrides (Hydra's override grammar):",
+        "  key=value          set a value, e.g. solver.nx=320 (nested keys with dots)",
+        "  group=option       pick a config group option, e.g. solver=default",
+        "  key=a,b  with -m   sweep: one job per value, run directories under outputs/multirun/",
+        "",
+        "options:",
+        "  -m, --multirun     run every combination of the swept values",
+        "  --cfg job          print the composed config and exit (hydra, all: with Hydra's own)",
+        "  --resolve          with --cfg, resolve interpolations",
+        "  -p, --package PKG  with --cfg, print only that part of the config",
+        "  -h, --help         show this help",
+        "",
+        *_group_help(command),
+        "",
+        "examples:",
+        *(f"  {example}" for example in command.examples),
+    ]
+    return "\n".join(lines)
+
+
+def _run(command: Command, overrides: list[str], flags: list[str]) -> None:
+    """Hand the checked overrides to a Hydra task function, which creates the run directory."""
+    import hydra
+    from hydra.core.hydra_config import HydraConfig
+
+    from fluidrl.app import CONFIG_MODULE
+
+    run = _app_function(command.run)
+
+    def task(cfg: Any) -> None:
+        run(cfg, Path(HydraConfig.get().runtime.output_dir))
+
+    main = hydra.main(version_base="1.3", config_path=f"pkg://{CONFIG_MODULE}", config_name=command.config_name)(task)
+    # @hydra.main parses sys.argv itself.
+    sys.argv = [sys.argv[0], *flags, *overrides]
+    main()
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``fluidrl`` console script.
+
+    Args:
+        argv: The arguments after the program name (default: ``sys.argv[1:]``).
+
+    Returns:
+        The exit status: 0, or 2 when no command is given. Bad commands and configs exit through
+        SystemExit with status 2; a job that fails inside Hydra exits with status 1.
+    """
+    args = list(sys.argv[1:] if argv is None else argv)
+    if not args:
+        print(_top_help(), file=sys.stderr)
+        return EXIT_USAGE
+    name, rest = args[0], args[1:]
+    if name in ("-h", "--help"):
+        print(_top_help())
+        return 0
+    if name == "--version":
+        from fluidrl import __version__
+
+        print(f"fluidrl {__version__}")
+        return 0
+    if name not in COMMANDS:
+        _fail(f"unknown command {name!r} (commands: {', '.join(COMMANDS)}; see 'fluidrl --help')")
+    command = COMMANDS[name]
+    if "-h" in rest or "--help" in rest:
+        print(_command_help(name, command))
+        return 0
+    overrides, flags, multirun = _split_args(name, rest)
+    _check(command, overrides, multirun)
+    _run(command, overrides, flags)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

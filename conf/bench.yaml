@@ -1,0 +1,26 @@
+# fluidrl bench: the solver's run time against its error on the validation cases.
+# Writes a table to the terminal and bench.json, a PNG plot and a Rerun recording into the run's
+# output directory. Keys of `bench` equal the fields of fluidrl.bench.config.BenchConfig.
+defaults:
+  - bench_schema@bench    # BenchConfig, registered by fluidrl.app: refuses unknown bench.* keys
+  - solver: default
+  - _self_
+  - override hydra/output: fluidrl   # conf/hydra/output/fluidrl.yaml: run dirs under outputs/
+
+bench:
+  mode: quick             # quick (< 2 min) | full (< 30 min, the refinement study)
+  cases:                  # run in this order
+    - taylor_green
+    - cavity_re100
+    - cavity_re400
+    - smoke_jet
+  warmup_steps: 20        # steps before timing starts (numba compilation happens here)
+  windows: 5              # timing windows per measurement; the median is reported
+  window_steps: 50        # solver steps per timing window
+  batch: 8                # simulations stepped together in the batched timing
+  record: true            # write a Rerun recording of the smoke jet scene
+  plot: true              # write the run time against error PNG
+
+hydra:
+  job:
+    name: bench

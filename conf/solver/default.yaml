@@ -1,0 +1,39 @@
+# Incompressible smoke solver. Paper Table 2 defaults: a 5 m x 3 m domain on 160 x 96 cells
+# (dx = 1/32 m), dt = 0.02 s. Keys equal the fields of fluidrl.solver.config.SolverConfig, which
+# is this group's schema (registered by fluidrl.app): an unknown key or a value out of range is
+# refused with a one-line message.
+defaults:
+  - /solver_schema@_here_
+  - _self_
+
+nx: 160                    # cells in x
+ny: 96                     # cells in y
+width: 5.0                 # domain width W, m; width/nx must equal height/ny (square cells)
+height: 3.0                # domain height H, m
+dt: 0.02                   # time step, s (one env step)
+advection: maccormack      # semi_lagrangian (RK2 backtrace, bilinear) | maccormack (second order)
+maccormack_clamp: true     # clamp MacCormack to the values around the backtraced point (Selle et al. 2008)
+pressure_split: trapezoidal  # trapezoidal: half the last pressure gradient before advection, half after (2nd order) | plain
+precision: float64         # field precision: float64 | float32 (CG vectors are always float64)
+gravity: 9.81              # m/s^2, acts on rigid bodies (the smoke itself is passive)
+threads: 0                 # threads for batched stepping (0: all cores)
+
+pressure:                  # variational pressure projection (Batty et al. 2007)
+  method: mgpcg            # mgpcg (multigrid-preconditioned CG) | mic0pcg (modified incomplete Cholesky)
+  tol: 1.0e-6              # stop when ||r||_2 / ||b||_2 <= tol, in (0, 1)
+  max_iter: 500            # CG iterations at most per solve
+  mg_sweeps: 4             # damped-Jacobi sweeps before and after each coarse correction, in [1, 32]
+  mg_omega: 0.8            # Jacobi damping factor, in (0, 1]
+  mg_coarsest_cells: 96    # coarsen until a level has at most this many cells (dense solve there)
+  mic_tau: 0.97            # MIC(0) modification (0: plain IC(0), 1: fully modified)
+
+viscosity:                 # implicit viscosity; off when nu == 0, as in the paper
+  nu: 0.0                  # kinematic viscosity, m^2/s
+  theta: 0.5               # time weighting: 1 backward Euler, 0.5 Crank-Nicolson
+  tol: 1.0e-10             # relative residual of the Jacobi-preconditioned CG per velocity component
+  max_iter: 500            # CG iterations at most per solve
+
+blowup:                    # numerical blow-up detection
+  max_kinetic_energy: 1.0e+6  # kinetic energy (J per m depth at unit density) that counts as blown up
+  check_every: 1           # check every k steps
+  dump_dir: .              # where the HDF5 state dump of a blown-up simulation is written

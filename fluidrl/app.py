@@ -1,0 +1,157 @@
+"""The one module of the library that reads a Hydra/OmegaConf config and builds typed objects.
+
+Everything below this module takes typed arguments (the dataclasses of ``fluidrl.solver.config``,
+``fluidrl.bench.config``, ...) and an output directory; only ``cli/`` and this module touch
+``DictConfig``.
+
+Importing this module registers the structured schemas with Hydra's ConfigStore:
+
+- ``solver_schema``: :class:`~fluidrl.solver.config.SolverConfig`, the base of every
+  ``conf/solver/*.yaml`` (their defaults list starts with ``/solver_schema@_here_``);
+- ``bench_schema``: :class:`~fluidrl.bench.config.BenchConfig`, placed at ``bench`` by
+  ``conf/bench.yaml`` (``bench_schema@bench``).
+
+So composing a config refuses an unknown key or a value of the wrong type, and converting a section
+with :func:`solver_config` / :func:`bench_config` checks it again and runs each dataclass's
+``__post_init__``: every problem surfaces as :class:`~fluidrl.solver.config.ConfigError` with one
+line naming the key.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, TypeVar
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
+
+from fluidrl.bench.config import BenchConfig
+from fluidrl.solver.config import ConfigError, SolverConfig
+
+CONFIG_MODULE = "fluidrl.conf"
+"""The package holding the YAML configs (``conf/`` in the source tree)."""
+
+_T = TypeVar("_T")
+
+
+def register_configs() -> None:
+    """Store the structured schemas in Hydra's ConfigStore (idempotent: storing again replaces)."""
+    cs = ConfigStore.instance()
+    # Stored outside the groups, so that `solver=glob(*)` sweeps and option lists see only YAML files.
+    cs.store(name="solver_schema", node=SolverConfig)
+    cs.store(name="bench_schema", node=BenchConfig)
+
+
+register_configs()
+
+
+def _to_typed(schema: type[_T], cfg: Any, key: str) -> _T:
+    """Convert one config section to a validated instance of ``schema``.
+
+    The section is turned into plain containers and merged onto a fresh copy of the schema, even
+    when it was composed from that schema: a ``+solver.foo=1`` override adds a key under an open
+    struct flag, and merging a DictConfig that already carries the schema's type keeps such a key,
+    so only a merge of plain values refuses it. The same path types a dict built by hand.
+
+    Args:
+        schema: The dataclass to build.
+        cfg: The section (a DictConfig or a plain mapping).
+        key: Where the section lives in the full config (``"solver"``), for error messages.
+
+    Raises:
+        ConfigError: An unknown key, a value of the wrong type or a value out of range.
+    """
+    try:
+        # throw_on_missing: merging a '???' onto the schema would silently keep the default.
+        plain = OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True) if OmegaConf.is_config(cfg) else cfg
+        typed = OmegaConf.merge(OmegaConf.structured(schema), plain)
+    except (ConfigKeyError, ConfigAttributeError) as exc:
+        raise ConfigError(f"unknown key {_full_key(key, exc)}") from None
+    except OmegaConfBaseException as exc:
+        raise ConfigError(f"{_full_key(key, exc)}: {_first_line(exc)}") from None
+    obj = OmegaConf.to_object(typed)
+    assert isinstance(obj, schema)
+    return obj
+
+
+def _full_key(section: str, exc: OmegaConfBaseException) -> str:
+    """The key an OmegaConf error is about, from the root of the config.
+
+    Errors raised on the composed section already carry the full path (``solver.dt``); errors
+    from the merge of plain values carry it relative to the section (``dt``).
+    """
+    key = str(exc.full_key)
+    return key if key == section or key.startswith(f"{section}.") else f"{section}.{key}"
+
+
+def _first_line(exc: BaseException) -> str:
+    """OmegaConf appends ``full_key: ...`` and ``object_type=...`` lines; keep the message alone."""
+    lines = str(exc).strip().splitlines()
+    return lines[0] if lines else type(exc).__name__
+
+
+def _refuse_unknown_sections(cfg: DictConfig, sections: tuple[str, ...]) -> None:
+    """The primary configs have no schema of their own; refuse a stray top-level key by hand."""
+    for key in cfg:
+        if key not in sections and key != "hydra":
+            raise ConfigError(f"unknown key {key} (the sections are {', '.join(sections)})")
+
+
+def solver_config(cfg_solver: Any) -> SolverConfig:
+    """Build the typed solver configuration from the ``solver`` section.
+
+    Args:
+        cfg_solver: The composed ``cfg.solver`` (or any mapping with SolverConfig's keys).
+
+    Returns:
+        A validated :class:`SolverConfig` with nested Pressure/Viscosity/Blowup configs.
+
+    Raises:
+        ConfigError: An unknown key, a wrong type or a value out of range; the one-line message
+            names ``solver.<key>``.
+    """
+    return _to_typed(SolverConfig, cfg_solver, "solver")
+
+
+def bench_config(cfg_bench: Any) -> BenchConfig:
+    """Build the typed benchmark configuration from the ``bench`` section.
+
+    Args:
+        cfg_bench: The composed ``cfg.bench`` (or any mapping with BenchConfig's keys).
+
+    Returns:
+        A validated :class:`BenchConfig`.
+
+    Raises:
+        ConfigError: An unknown key, a wrong type or a value out of range; the one-line message
+            names ``bench.<key>``.
+    """
+    return _to_typed(BenchConfig, cfg_bench, "bench")
+
+
+def bench_job(cfg: DictConfig) -> tuple[BenchConfig, SolverConfig]:
+    """Build every typed object the ``bench`` job needs from the composed ``bench`` config.
+
+    Raises:
+        ConfigError: Any section is invalid, or there is a top-level key besides bench and solver.
+    """
+    _refuse_unknown_sections(cfg, ("bench", "solver"))
+    return bench_config(cfg.bench), solver_config(cfg.solver)
+
+
+def run_bench(cfg: DictConfig, output_dir: str | Path) -> dict:
+    """Run the solver benchmark described by a composed ``bench`` config.
+
+    Args:
+        cfg: The composed primary config ``bench`` (sections ``bench`` and ``solver``).
+        output_dir: The run's directory; the benchmark writes its JSON, PNG and recording there.
+
+    Returns:
+        The benchmark's summary, as returned by ``fluidrl.bench.solver_bench.run``.
+    """
+    bench, solver = bench_job(cfg)
+    # Imported here so that checking a config (and `fluidrl --help`) does not load numba kernels.
+    from fluidrl.bench.solver_bench import run
+
+    return run(bench=bench, solver=solver, output_dir=Path(output_dir))

@@ -1,0 +1,49 @@
+"""Typed configuration of the solver benchmark (``fluidrl bench``).
+
+``fluidrl.app`` registers :class:`BenchConfig` with Hydra's ConfigStore as the schema of the
+``bench`` section, so an unknown key is refused by OmegaConf and a value of the wrong type fails to
+convert; ``__post_init__`` then checks each range and raises
+:class:`~fluidrl.solver.config.ConfigError` with one line naming ``bench.<key>``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from fluidrl.solver.config import _check
+
+BENCH_MODES = ("quick", "full")
+BENCH_CASES = ("taylor_green", "cavity_re100", "cavity_re400", "smoke_jet")
+
+
+@dataclass
+class BenchConfig:
+    """What the benchmark runs and what it writes (a table, a JSON file, a PNG, a Rerun recording)."""
+
+    mode: str = "quick"
+    """quick: small grids and short runs, under 2 minutes; full: the refinement study, under 30 minutes."""
+    cases: list[str] = field(default_factory=lambda: list(BENCH_CASES))
+    """Cases to run, in order; each one of BENCH_CASES."""
+    warmup_steps: int = 20
+    """Steps run before timing starts (numba compilation and caches happen here, not in the windows)."""
+    windows: int = 5
+    """Timing windows per measurement; the median window is reported."""
+    window_steps: int = 50
+    """Solver steps per timing window."""
+    batch: int = 8
+    """Simulations stepped together in the batched timing."""
+    record: bool = True
+    """Write a Rerun recording (.rrd) of the smoke jet scene into the output directory."""
+    plot: bool = True
+    """Write the run time against error plot (PNG) into the output directory."""
+
+    def __post_init__(self) -> None:
+        _check(self.mode in BENCH_MODES, "bench.mode", f"one of {BENCH_MODES}", self.mode)
+        _check(len(self.cases) >= 1, "bench.cases", f"a non-empty list drawn from {BENCH_CASES}", self.cases)
+        for k, case in enumerate(self.cases):
+            _check(case in BENCH_CASES, f"bench.cases[{k}]", f"one of {BENCH_CASES}", case)
+        _check(len(set(self.cases)) == len(self.cases), "bench.cases", "a list without repeats", self.cases)
+        _check(self.warmup_steps >= 0, "bench.warmup_steps", ">= 0", self.warmup_steps)
+        _check(1 <= self.windows <= 1000, "bench.windows", "in [1, 1000]", self.windows)
+        _check(self.window_steps >= 1, "bench.window_steps", ">= 1", self.window_steps)
+        _check(1 <= self.batch <= 4096, "bench.batch", "in [1, 4096]", self.batch)

@@ -1,0 +1,57 @@
+"""fluidrl.solver: a batched numba solver for 2D incompressible flow on a MAC grid.
+
+Quick use (a lid-driven cavity of your own)::
+
+    from fluidrl.solver import BatchSolver, SolverConfig, FlowSpec, Boundary
+    cfg = SolverConfig(nx=64, ny=64, width=1.0, height=1.0, dt=0.005,
+                       viscosity=ViscosityConfig(nu=0.01))
+    flow = FlowSpec(top=Boundary(kind="wall", slip=False, wall_speed=1.0),
+                    left=Boundary(slip=False), right=Boundary(slip=False), bottom=Boundary(slip=False))
+    sim = BatchSolver(cfg, flow, batch=1)
+    sim.step(1000)
+    u, v = sim.u, sim.v            # (B, ny, nx+1) on x-faces, (B, ny+1, nx) on y-faces, m/s
+
+Jets: ``FlowSpec(jets=[JetSpec(side="bottom", radius=0.12, speed=5.0)])``, then set
+``sim.jet_position[b, k]`` (m along the side), ``sim.jet_tilt[b, k]`` (rad, counter-clockwise from
+the inward normal) and ``sim.jet_on[b, k]`` (0/1) before each ``sim.step()``.
+See :class:`BatchSolver` for the fields, their shapes and staggering.
+"""
+
+import hashlib
+import os
+from pathlib import Path
+
+# Spin-waiting worker threads cut the ~100 us cost of starting a parallel region (see the brief).
+os.environ.setdefault("OMP_WAIT_POLICY", "ACTIVE")
+
+
+def _kernel_cache_dir() -> str:
+    # numba's on-disk cache checks only the timestamp of the file holding the jitted function,
+    # not of the kernels it calls from other modules; keying the directory by a hash of every
+    # kernel source makes a stale compiled kernel impossible.
+    digest = hashlib.sha256()
+    for path in sorted((Path(__file__).parent / "kernels").glob("*.py")):
+        digest.update(path.read_bytes())
+    base = os.environ.get("FLUIDRL_CACHE_DIR", str(Path.home() / ".cache" / "fluidrl"))
+    return str(Path(base) / f"numba-{digest.hexdigest()[:16]}")
+
+
+import numba  # noqa: E402
+
+if not os.environ.get("NUMBA_CACHE_DIR"):
+    numba.config.CACHE_DIR = _kernel_cache_dir()
+
+from fluidrl.solver.config import (  # noqa: E402
+    BlowupConfig,
+    ConfigError,
+    PressureConfig,
+    SolverConfig,
+    ViscosityConfig,
+)
+from fluidrl.solver.solver import BatchSolver, BlowUpError, advective_dt  # noqa: E402
+from fluidrl.solver.spec import Boundary, Box, Disk, FlowSpec, JetSpec  # noqa: E402
+
+__all__ = [
+    "BatchSolver", "BlowUpError", "advective_dt", "BlowupConfig", "ConfigError", "PressureConfig",
+    "SolverConfig", "ViscosityConfig", "Boundary", "Box", "Disk", "FlowSpec", "JetSpec",
+]

@@ -1,0 +1,151 @@
+"""Typed solver configuration.
+
+These dataclasses are the one schema for the solver: ``fluidrl.app`` registers them with Hydra's
+ConfigStore (so an unknown key is refused by OmegaConf), and ``__post_init__`` checks every range,
+raising :class:`ConfigError` with one line that names the key and the allowed range. The solver
+itself never sees Hydra: it takes these objects.
+
+Units are SI (m, s). Angles in configs are degrees.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+ADVECTION_SCHEMES = ("semi_lagrangian", "maccormack")
+PRESSURE_METHODS = ("mgpcg", "mic0pcg")
+PRECISIONS = ("float64", "float32")
+PRESSURE_SPLITS = ("trapezoidal", "plain")
+BOUNDARY_KINDS = ("wall", "open", "periodic")
+SIDES = ("left", "right", "bottom", "top")
+JET_MODELS = ("force", "inflow")
+
+
+class ConfigError(ValueError):
+    """A configuration value outside its allowed range; the message is one line naming the key."""
+
+
+def _check(ok: bool, key: str, allowed: str, got) -> None:
+    if not ok:
+        raise ConfigError(f"{key} must be {allowed}, got {got!r}")
+
+
+@dataclass
+class PressureConfig:
+    """Pressure projection (variational, Batty et al. 2007)."""
+
+    method: str = "mgpcg"
+    """mgpcg: CG preconditioned by a symmetric multigrid V-cycle; mic0pcg: modified incomplete Cholesky."""
+    tol: float = 1e-6
+    """Stop when ||r||_2 / ||b||_2 <= tol, b = -divergence of the intermediate velocity."""
+    max_iter: int = 500
+    """CG iterations at most per solve."""
+    mg_sweeps: int = 4
+    """Damped-Jacobi sweeps before and (the same number) after each coarse correction."""
+    mg_omega: float = 0.8
+    """Jacobi damping factor."""
+    mg_coarsest_cells: int = 96
+    """Coarsen until a level has at most this many cells; that level is solved by a dense pseudo-inverse."""
+    mic_tau: float = 0.97
+    """MIC(0) modification parameter (0: plain IC(0), 1: fully modified)."""
+
+    def __post_init__(self) -> None:
+        _check(self.method in PRESSURE_METHODS, "solver.pressure.method", f"one of {PRESSURE_METHODS}", self.method)
+        _check(0.0 < self.tol < 1.0, "solver.pressure.tol", "in (0, 1)", self.tol)
+        _check(self.max_iter >= 1, "solver.pressure.max_iter", ">= 1", self.max_iter)
+        _check(1 <= self.mg_sweeps <= 32, "solver.pressure.mg_sweeps", "in [1, 32]", self.mg_sweeps)
+        _check(0.0 < self.mg_omega <= 1.0, "solver.pressure.mg_omega", "in (0, 1]", self.mg_omega)
+        _check(4 <= self.mg_coarsest_cells <= 1024, "solver.pressure.mg_coarsest_cells", "in [4, 1024]", self.mg_coarsest_cells)
+        _check(0.0 <= self.mic_tau <= 1.0, "solver.pressure.mic_tau", "in [0, 1]", self.mic_tau)
+
+
+@dataclass
+class ViscosityConfig:
+    """Optional implicit viscosity (off when nu == 0, as in the paper)."""
+
+    nu: float = 0.0
+    """Kinematic viscosity, m^2/s."""
+    theta: float = 0.5
+    """Time weighting: 1 backward Euler, 0.5 Crank-Nicolson (second order)."""
+    tol: float = 1e-10
+    """Relative residual for the Jacobi-preconditioned CG of each velocity component."""
+    max_iter: int = 500
+
+    def __post_init__(self) -> None:
+        _check(self.nu >= 0.0, "solver.viscosity.nu", ">= 0 m^2/s", self.nu)
+        _check(0.5 <= self.theta <= 1.0, "solver.viscosity.theta", "in [0.5, 1]", self.theta)
+        _check(0.0 < self.tol < 1.0, "solver.viscosity.tol", "in (0, 1)", self.tol)
+        _check(self.max_iter >= 1, "solver.viscosity.max_iter", ">= 1", self.max_iter)
+
+
+@dataclass
+class BlowupConfig:
+    """Numerical blow-up detection."""
+
+    max_kinetic_energy: float = 1e6
+    """Kinetic energy (J per m depth at unit density) above which a step is declared blown up."""
+    check_every: int = 1
+    """Check every k steps (the check is a pass over the fields)."""
+    dump_dir: str = "."
+    """Where the HDF5 state dump of a blown-up simulation is written."""
+
+    def __post_init__(self) -> None:
+        _check(self.max_kinetic_energy > 0.0, "solver.blowup.max_kinetic_energy", "> 0", self.max_kinetic_energy)
+        _check(self.check_every >= 1, "solver.blowup.check_every", ">= 1", self.check_every)
+
+
+@dataclass
+class SolverConfig:
+    """Grid, time step and numerical methods (paper Table 2 defaults: 5 m x 3 m, 160 x 96, dt 0.02 s)."""
+
+    nx: int = 160
+    """Cells in x."""
+    ny: int = 96
+    """Cells in y."""
+    width: float = 5.0
+    """Domain width W in m; dx = width / nx must equal height / ny (square cells)."""
+    height: float = 3.0
+    """Domain height H in m."""
+    dt: float = 0.02
+    """Time step in s (one env step)."""
+    advection: str = "maccormack"
+    """semi_lagrangian (RK2 backtrace, bilinear) or maccormack (second order, with clamp)."""
+    maccormack_clamp: bool = True
+    """Clamp the MacCormack result to the values around the backtraced point (Selle et al. 2008)."""
+    pressure_split: str = "trapezoidal"
+    """How the pressure impulse meets advection: "trapezoidal" applies half the last step's pressure
+    gradient before advecting and half after (second order in time); "plain" is the classic
+    first-order advect-then-project splitting."""
+    precision: str = "float64"
+    """Field precision; CG vectors are always float64."""
+    gravity: float = 9.81
+    """m/s^2, acts on rigid bodies (smoke itself is passive)."""
+    threads: int = 0
+    """Threads for batched stepping (0: all cores)."""
+    pressure: PressureConfig = field(default_factory=PressureConfig)
+    viscosity: ViscosityConfig = field(default_factory=ViscosityConfig)
+    blowup: BlowupConfig = field(default_factory=BlowupConfig)
+
+    def __post_init__(self) -> None:
+        _check(8 <= self.nx <= 4096, "solver.nx", "in [8, 4096]", self.nx)
+        _check(8 <= self.ny <= 4096, "solver.ny", "in [8, 4096]", self.ny)
+        _check(self.width > 0.0, "solver.width", "> 0 m", self.width)
+        _check(self.height > 0.0, "solver.height", "> 0 m", self.height)
+        _check(self.dt > 0.0, "solver.dt", "> 0 s", self.dt)
+        _check(self.advection in ADVECTION_SCHEMES, "solver.advection", f"one of {ADVECTION_SCHEMES}", self.advection)
+        _check(self.pressure_split in PRESSURE_SPLITS, "solver.pressure_split", f"one of {PRESSURE_SPLITS}", self.pressure_split)
+        _check(self.precision in PRECISIONS, "solver.precision", f"one of {PRECISIONS}", self.precision)
+        _check(self.gravity >= 0.0, "solver.gravity", ">= 0 m/s^2", self.gravity)
+        _check(self.threads >= 0, "solver.threads", ">= 0", self.threads)
+        dx, dy = self.width / self.nx, self.height / self.ny
+        _check(abs(dx - dy) <= 1e-9 * dx, "solver.height", f"height/ny == width/nx (square cells, {self.ny * dx:g} m)", self.height)
+        if isinstance(self.pressure, dict):
+            self.pressure = PressureConfig(**self.pressure)
+        if isinstance(self.viscosity, dict):
+            self.viscosity = ViscosityConfig(**self.viscosity)
+        if isinstance(self.blowup, dict):
+            self.blowup = BlowupConfig(**self.blowup)
+
+    @property
+    def dx(self) -> float:
+        return self.width / self.nx

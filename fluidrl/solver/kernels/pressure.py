@@ -1,0 +1,467 @@
+"""Pressure projection in variational form (Batty, Bertails & Bridson 2007) with two PCG solvers.
+
+The scaled pressure q = p dt / (rho dx) (units m/s) solves the SPD (or, for a closed or fully
+periodic domain, semidefinite) system
+
+    (L q)_c = sum_faces w_f (q_c - q_nbr) = b_c = -sum_faces n_f . (w_f u_f + (1 - w_f) us_f)
+
+with face weights w_f in [0, 1] (open fraction of the face) and solid velocities us_f. A ghost
+q = 0 outside an open side makes it Dirichlet; walls have w = 0 there. The velocity update is
+u_f -= q_c+ - q_c- on faces with w_f > 0 and u_f = us_f where w_f = 0.
+
+Solvers: CG preconditioned by a symmetric multigrid V-cycle (damped Jacobi, R = sum of 4 children,
+P = copy, coarse face weight = mean of the two fine faces, coarsest level by a dense
+pseudo-inverse; McAdams et al. 2010), and MIC(0)-PCG (Bridson 2015). CG vectors are float64; the
+V-cycle runs in the precision of its level arrays. Layout as in :mod:`fluidrl.solver.kernels`.
+"""
+
+import numpy as np
+from numba import njit
+
+from fluidrl.solver.kernels import FASTMATH
+from fluidrl.solver.kernels.boundary import wrap_cell_ghosts
+
+
+@njit(fastmath=FASTMATH)
+def divergence_rhs(u_face, v_face, us_u, us_v, wx, wy, b, nx, ny):
+    """b = -(weighted divergence) * dx, the right-hand side; returns (sum b, sum b^2)."""
+    total = 0.0
+    sq = 0.0
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            wl = wx[j, i]
+            wr = wx[j, i + 1]
+            wb = wy[j, i]
+            wt = wy[j + 1, i]
+            flux = (wr * u_face[j, i + 1] + (1.0 - wr) * us_u[j, i + 1]
+                    - wl * u_face[j, i] - (1.0 - wl) * us_u[j, i]
+                    + wt * v_face[j + 1, i] + (1.0 - wt) * us_v[j + 1, i]
+                    - wb * v_face[j, i] - (1.0 - wb) * us_v[j, i])
+            # a cell with no open face is not an unknown
+            val = -flux if (wl + wr + wb + wt) > 0.0 else 0.0
+            b[j, i] = val
+            total += val
+            sq += val * val
+    return total, sq
+
+
+@njit(fastmath=FASTMATH)
+def subtract_gradient(u_face, v_face, q, us_u, us_v, wx, wy, nx, ny, periodic_x, periodic_y):
+    """Velocity update after the solve (q ghosts must be wrapped / zero)."""
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 2):
+            if wx[j, i] > 0.0:
+                u_face[j, i] -= q[j, i] - q[j, i - 1]
+            else:
+                u_face[j, i] = us_u[j, i]
+    for j in range(1, ny + 2):
+        for i in range(1, nx + 1):
+            if wy[j, i] > 0.0:
+                v_face[j, i] -= q[j, i] - q[j - 1, i]
+            else:
+                v_face[j, i] = us_v[j, i]
+    if periodic_x:
+        for j in range(1, ny + 1):
+            u_face[j, nx + 1] = u_face[j, 1]
+    if periodic_y:
+        for i in range(1, nx + 1):
+            v_face[ny + 1, i] = v_face[1, i]
+
+
+# ----------------------------------------------------------------------------------------------
+# multigrid hierarchy (setup)
+# ----------------------------------------------------------------------------------------------
+
+@njit
+def coarsen_weights(wxf, wyf, nxf, nyf, wxc, wyc, nxc, nyc):
+    """Coarse face weight = mean of the two fine faces it covers. Fine entries outside the fine
+    level (odd sizes) read as 0 because level arrays are zero there."""
+    wxc[:, :] = 0.0
+    wyc[:, :] = 0.0
+    for jc in range(1, nyc + 1):
+        for ic in range(1, nxc + 2):
+            wxc[jc, ic] = 0.5 * (wxf[2 * jc - 1, 2 * ic - 1] + wxf[2 * jc, 2 * ic - 1])
+    for jc in range(1, nyc + 2):
+        for ic in range(1, nxc + 1):
+            wyc[jc, ic] = 0.5 * (wyf[2 * jc - 1, 2 * ic - 1] + wyf[2 * jc - 1, 2 * ic])
+
+
+@njit
+def inverse_diagonal(wx, wy, dinv, nx, ny):
+    """dinv = 1 / sum of the cell's face weights, 0 for cells with no open face."""
+    dinv[:, :] = 0.0
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            d = wx[j, i] + wx[j, i + 1] + wy[j, i] + wy[j + 1, i]
+            if d > 0.0:
+                dinv[j, i] = 1.0 / d
+
+
+@njit
+def coarsest_inverse(wx, wy, nx, ny, periodic_x, periodic_y):
+    """Dense pseudo-inverse of the coarsest level's matrix (symmetric, handles the null space)."""
+    n = nx * ny
+    a = np.zeros((n, n))
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            k = (j - 1) * nx + (i - 1)
+            # each face couples k to its neighbour; a face to a ghost adds to the diagonal only
+            for f in range(4):
+                if f == 0:
+                    w = wx[j, i]
+                    jn, in_ = j, i - 1
+                elif f == 1:
+                    w = wx[j, i + 1]
+                    jn, in_ = j, i + 1
+                elif f == 2:
+                    w = wy[j, i]
+                    jn, in_ = j - 1, i
+                else:
+                    w = wy[j + 1, i]
+                    jn, in_ = j + 1, i
+                if w == 0.0:
+                    continue
+                a[k, k] += w
+                if periodic_x:
+                    if in_ == 0:
+                        in_ = nx
+                    elif in_ == nx + 1:
+                        in_ = 1
+                if periodic_y:
+                    if jn == 0:
+                        jn = ny
+                    elif jn == ny + 1:
+                        jn = 1
+                if 1 <= in_ <= nx and 1 <= jn <= ny:
+                    a[k, (jn - 1) * nx + (in_ - 1)] -= w
+    return np.linalg.pinv(a)
+
+
+# ----------------------------------------------------------------------------------------------
+# V-cycle
+# ----------------------------------------------------------------------------------------------
+
+@njit(fastmath=FASTMATH)
+def _jacobi_sweep(src, dst, b, wx, wy, dinv, omega, nx, ny):
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            wl = wx[j, i]
+            wr = wx[j, i + 1]
+            wb = wy[j, i]
+            wt = wy[j + 1, i]
+            x = src[j, i]
+            ax = ((wl + wr + wb + wt) * x - wl * src[j, i - 1] - wr * src[j, i + 1]
+                  - wb * src[j - 1, i] - wt * src[j + 1, i])
+            dst[j, i] = x + omega * dinv[j, i] * (b[j, i] - ax)
+
+
+@njit(fastmath=FASTMATH)
+def _smooth(x, t, b, wx, wy, dinv, omega, sweeps, from_zero, nx, ny, px, py):
+    """`sweeps` damped-Jacobi sweeps on x (in place, t is scratch)."""
+    k = 0
+    if from_zero:
+        for j in range(1, ny + 1):
+            for i in range(1, nx + 1):
+                x[j, i] = omega * dinv[j, i] * b[j, i]
+        k = 1
+    in_x = True
+    while k < sweeps:
+        if in_x:
+            wrap_cell_ghosts(x, px, py, nx, ny)
+            _jacobi_sweep(x, t, b, wx, wy, dinv, omega, nx, ny)
+        else:
+            wrap_cell_ghosts(t, px, py, nx, ny)
+            _jacobi_sweep(t, x, b, wx, wy, dinv, omega, nx, ny)
+        in_x = not in_x
+        k += 1
+    if not in_x:
+        for j in range(1, ny + 1):
+            for i in range(1, nx + 1):
+                x[j, i] = t[j, i]
+
+
+@njit(fastmath=FASTMATH)
+def vcycle(lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
+           omega, sweeps, px, py):
+    """One symmetric V-cycle: approximately solves level 0 for lvl_x[0] given lvl_b[0].
+
+    Level arrays are (L, NY, NX) with level l using [0:lny[l] + 2, 0:lnx[l] + 2]; their entries
+    outside a level and its ghosts stay 0 (periodic ghosts are rewritten by wrapping).
+    """
+    n_levels = lnx.shape[0]
+    for l in range(n_levels - 1):
+        nx = lnx[l]
+        ny = lny[l]
+        x = lvl_x[l]
+        b = lvl_b[l]
+        wx = lvl_wx[l]
+        wy = lvl_wy[l]
+        _smooth(x, lvl_t[l], b, wx, wy, lvl_dinv[l], omega, sweeps, True, nx, ny, px, py)
+        # residual, restricted by summing the 4 children
+        bc = lvl_b[l + 1]
+        ncx = lnx[l + 1]
+        ncy = lny[l + 1]
+        for jc in range(1, ncy + 1):
+            for ic in range(1, ncx + 1):
+                bc[jc, ic] = 0.0
+        wrap_cell_ghosts(x, px, py, nx, ny)
+        for j in range(1, ny + 1):
+            jc = (j + 1) >> 1
+            for i in range(1, nx + 1):
+                wl = wx[j, i]
+                wr = wx[j, i + 1]
+                wb = wy[j, i]
+                wt = wy[j + 1, i]
+                xc = x[j, i]
+                ax = ((wl + wr + wb + wt) * xc - wl * x[j, i - 1] - wr * x[j, i + 1]
+                      - wb * x[j - 1, i] - wt * x[j + 1, i])
+                bc[jc, (i + 1) >> 1] += b[j, i] - ax
+    # coarsest level: dense pseudo-inverse
+    lc = n_levels - 1
+    nx = lnx[lc]
+    ny = lny[lc]
+    xb = lvl_x[lc]
+    bb = lvl_b[lc]
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            k = (j - 1) * nx + (i - 1)
+            acc = 0.0
+            for jj in range(1, ny + 1):
+                for ii in range(1, nx + 1):
+                    acc += coarse_inv[k, (jj - 1) * nx + (ii - 1)] * bb[jj, ii]
+            xb[j, i] = acc
+    for l in range(n_levels - 2, -1, -1):
+        nx = lnx[l]
+        ny = lny[l]
+        x = lvl_x[l]
+        xc = lvl_x[l + 1]
+        for j in range(1, ny + 1):
+            jc = (j + 1) >> 1
+            for i in range(1, nx + 1):
+                x[j, i] += xc[jc, (i + 1) >> 1]
+        _smooth(x, lvl_t[l], lvl_b[l], lvl_wx[l], lvl_wy[l], lvl_dinv[l], omega, sweeps, False,
+                nx, ny, px, py)
+
+
+# ----------------------------------------------------------------------------------------------
+# CG
+# ----------------------------------------------------------------------------------------------
+
+@njit(fastmath=FASTMATH)
+def _laplacian_dot(p, ap, wx, wy, nx, ny):
+    """ap = L p over interior cells; returns p . ap (p ghosts wrapped/zero)."""
+    acc = 0.0
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            wl = wx[j, i]
+            wr = wx[j, i + 1]
+            wb = wy[j, i]
+            wt = wy[j + 1, i]
+            x = p[j, i]
+            val = ((wl + wr + wb + wt) * x - wl * p[j, i - 1] - wr * p[j, i + 1]
+                   - wb * p[j - 1, i] - wt * p[j + 1, i])
+            ap[j, i] = val
+            acc += x * val
+    return acc
+
+
+@njit(fastmath=FASTMATH)
+def _remove_mean(z, dinv, nx, ny, n_active):
+    s = 0.0
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            s += z[j, i]
+    mean = s / n_active
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            if dinv[j, i] > 0.0:
+                z[j, i] -= mean
+
+
+@njit(fastmath=FASTMATH)
+def _apply_mg(r, z, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
+              omega, sweeps, px, py, singular, n_active):
+    nx = lnx[0]
+    ny = lny[0]
+    b0 = lvl_b[0]
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            b0[j, i] = r[j, i]
+    vcycle(lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv, omega, sweeps, px, py)
+    x0 = lvl_x[0]
+    d0 = lvl_dinv[0]
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            z[j, i] = x0[j, i] if d0[j, i] > 0.0 else 0.0
+    if singular:
+        _remove_mean(z, d0, nx, ny, n_active)
+    rz = 0.0
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            rz += r[j, i] * z[j, i]
+    return rz
+
+
+@njit(fastmath=FASTMATH)
+def _apply_mic0(r, z, prec, wx, wy, nx, ny, singular, dinv, n_active):
+    # forward substitution L y = r (stored in z), then backward L^T z = y
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            pc = prec[j, i]
+            if pc == 0.0:
+                z[j, i] = 0.0
+                continue
+            t = (r[j, i] + wx[j, i] * prec[j, i - 1] * z[j, i - 1]
+                 + wy[j, i] * prec[j - 1, i] * z[j - 1, i])
+            z[j, i] = t * pc
+    for j in range(ny, 0, -1):
+        for i in range(nx, 0, -1):
+            pc = prec[j, i]
+            if pc == 0.0:
+                continue
+            t = (z[j, i] + wx[j, i + 1] * pc * z[j, i + 1] + wy[j + 1, i] * pc * z[j + 1, i])
+            z[j, i] = t * pc
+    if singular:
+        _remove_mean(z, dinv, nx, ny, n_active)
+    rz = 0.0
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            rz += r[j, i] * z[j, i]
+    return rz
+
+
+@njit
+def mic0_factor(wx, wy, prec, nx, ny, tau):
+    """MIC(0) preconditioner (Bridson 2015, Fig. 4.2), couplings to ghosts ignored; periodic
+    wrap-around couplings are left out of the factor (it stays an SPD preconditioner)."""
+    sigma = 0.25
+    prec[:, :] = 0.0
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            diag = wx[j, i] + wx[j, i + 1] + wy[j, i] + wy[j + 1, i]
+            if diag == 0.0:
+                continue
+            ax_l = -wx[j, i] if i > 1 else 0.0      # coupling to (i-1, j)
+            ay_b = -wy[j, i] if j > 1 else 0.0      # coupling to (i, j-1)
+            pl = prec[j, i - 1]
+            pb = prec[j - 1, i]
+            # couplings of the left / lower neighbours onwards, for the modification term
+            ay_l = -wy[j + 1, i - 1] if i > 1 else 0.0
+            ax_b = -wx[j - 1, i + 1] if j > 1 else 0.0
+            e = (diag - (ax_l * pl) ** 2 - (ay_b * pb) ** 2
+                 - tau * (ax_l * ay_l * pl * pl + ay_b * ax_b * pb * pb))
+            if e < sigma * diag:
+                e = diag
+            prec[j, i] = 1.0 / np.sqrt(e)
+    # entries at the first row/column are used with zero couplings: keep ghosts 0
+    for j in range(1, ny + 1):
+        prec[j, 0] = 0.0
+    for i in range(1, nx + 1):
+        prec[0, i] = 0.0
+
+
+@njit(fastmath=FASTMATH)
+def pcg_solve(q, b, r, z, p, ap, wx, wy, dinv, method, tol, max_iter, singular, n_active, bsum,
+              lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv, omega, sweeps,
+              prec, px, py):
+    """Solve L q = b by PCG from the warm start in q. method 0: MG-PCG, 1: MIC(0)-PCG.
+
+    dinv is the level-0 inverse diagonal (0 marks cells that are not unknowns).
+    Returns (iterations, ||r|| / ||b||). For a singular system, b is projected onto the range first.
+    """
+    nx = lnx[0]
+    ny = lny[0]
+    if singular:
+        mean = bsum / n_active
+        for j in range(1, ny + 1):
+            for i in range(1, nx + 1):
+                if dinv[j, i] > 0.0:
+                    b[j, i] -= mean
+    bn2 = 0.0
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            bn2 += b[j, i] * b[j, i]
+    if bn2 <= 1e-300:
+        for j in range(0, ny + 2):
+            for i in range(0, nx + 2):
+                q[j, i] = 0.0
+        return 0, 0.0
+    thresh = tol * tol * bn2
+    wrap_cell_ghosts(q, px, py, nx, ny)
+    _laplacian_dot(q, ap, wx, wy, nx, ny)
+    rn2 = 0.0
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            val = b[j, i] - ap[j, i] if dinv[j, i] > 0.0 else 0.0
+            r[j, i] = val
+            rn2 += val * val
+    if rn2 <= thresh:
+        return 0, np.sqrt(rn2 / bn2)
+    if method == 0:
+        rz = _apply_mg(r, z, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
+                       omega, sweeps, px, py, singular, n_active)
+    else:
+        rz = _apply_mic0(r, z, prec, wx, wy, nx, ny, singular, dinv, n_active)
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            p[j, i] = z[j, i]
+    it = 0
+    while it < max_iter:
+        it += 1
+        wrap_cell_ghosts(p, px, py, nx, ny)
+        pap = _laplacian_dot(p, ap, wx, wy, nx, ny)
+        if pap <= 0.0:
+            break
+        alpha = rz / pap
+        rn2 = 0.0
+        rsum = 0.0
+        for j in range(1, ny + 1):
+            for i in range(1, nx + 1):
+                q[j, i] += alpha * p[j, i]
+                val = r[j, i] - alpha * ap[j, i]
+                r[j, i] = val
+                rn2 += val * val
+                rsum += val
+        if singular:
+            # keep r in the range of L: round-off otherwise feeds a null-space part that CG
+            # cannot remove and the residual stalls near 1e-9
+            _remove_mean(r, dinv, nx, ny, n_active)
+            rn2 -= rsum * rsum / n_active
+        if rn2 <= thresh:
+            break
+        if method == 0:
+            rz_new = _apply_mg(r, z, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny,
+                               coarse_inv, omega, sweeps, px, py, singular, n_active)
+        else:
+            rz_new = _apply_mic0(r, z, prec, wx, wy, nx, ny, singular, dinv, n_active)
+        beta = rz_new / rz
+        rz = rz_new
+        for j in range(1, ny + 1):
+            for i in range(1, nx + 1):
+                p[j, i] = z[j, i] + beta * p[j, i]
+    wrap_cell_ghosts(q, px, py, nx, ny)
+    return it, np.sqrt(rn2 / bn2)
+
+
+@njit(fastmath=FASTMATH)
+def add_pressure_gradient(u_face, v_face, q, wx, wy, factor, nx, ny, periodic_x, periodic_y):
+    """u_f += factor * (q_c+ - q_c-) on open faces (q ghosts wrapped / zero).
+
+    With factor -1/2 before advection and +1/2 after it, the last step's pressure impulse is
+    applied half at the departure point and half at the arrival point (trapezoidal along the
+    trajectory), which removes the O(dt) splitting error of advect-then-project.
+    """
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 2):
+            if wx[j, i] > 0.0:
+                u_face[j, i] += factor * (q[j, i] - q[j, i - 1])
+    for j in range(1, ny + 2):
+        for i in range(1, nx + 1):
+            if wy[j, i] > 0.0:
+                v_face[j, i] += factor * (q[j, i] - q[j - 1, i])
+    if periodic_x:
+        for j in range(1, ny + 1):
+            u_face[j, nx + 1] = u_face[j, 1]
+    if periodic_y:
+        for i in range(1, nx + 1):
+            v_face[ny + 1, i] = v_face[1, i]

@@ -1,0 +1,483 @@
+"""The batched 2D incompressible solver: allocation, stage list, stepping, fields, blow-up checks.
+
+A :class:`BatchSolver` steps B independent simulations of one shape (same grid, boundaries,
+obstacles and jets; their jet states and fields differ). Eq. 1 of the paper without the rigid
+part: semi-Lagrangian or MacCormack advection, optional implicit viscosity, jets, and a
+variational pressure projection with face weights. Which stages run is decided once, from the
+:class:`~fluidrl.solver.spec.FlowSpec` and the :class:`~fluidrl.solver.config.SolverConfig`.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numba
+import numpy as np
+
+from fluidrl.solver.config import SolverConfig
+from fluidrl.solver.grid import face_weights
+from fluidrl.solver.kernels import BOUNDARY_OPEN, BOUNDARY_PERIODIC, BOUNDARY_WALL
+from fluidrl.solver.kernels import pressure as pk
+from fluidrl.solver.kernels import step as sk
+from fluidrl.solver.spec import SIDES, FlowSpec
+
+_KIND_CODES = {"wall": BOUNDARY_WALL, "open": BOUNDARY_OPEN, "periodic": BOUNDARY_PERIODIC}
+_SIDE_CODES = {name: k for k, name in enumerate(SIDES)}
+
+
+class BlowUpError(RuntimeError):
+    """Raised when a simulation's fields become non-finite or its kinetic energy exceeds the bound."""
+
+    def __init__(self, message: str, step: int, scene: str, dump_path: Path | None):
+        super().__init__(message)
+        self.step = step
+        self.scene = scene
+        self.dump_path = dump_path
+
+
+class BatchSolver:
+    """B independent 2D simulations of one flow, stepped together.
+
+    Args:
+        config: grid, time step and numerical methods.
+        flow: boundaries, static obstacles, jets, and whether a smoke density is carried.
+        batch: number of simulations B.
+
+    State (read through the properties, shapes without ghosts; SI units):
+        ``u``: (B, ny, nx + 1) x-velocity on x-faces, ``u[b, j, i]`` at x = i dx, y = (j + 1/2) dx.
+        ``v``: (B, ny + 1, nx) y-velocity on y-faces, ``v[b, j, i]`` at x = (i + 1/2) dx, y = j dx.
+        ``density``: (B, ny, nx) smoke density at cell centres (only if ``flow.density``).
+        ``pressure``: (B, ny, nx) kinematic pressure p / rho in m^2/s^2 at cell centres.
+        Row index j grows with y (up); x grows with i (right).
+    Jet state: ``jet_position`` (B, J) m along the side, ``jet_tilt`` (B, J) rad, ``jet_on`` (B, J) 0/1.
+    """
+
+    def __init__(self, config: SolverConfig, flow: FlowSpec, batch: int = 1):
+        flow.validate()
+        if batch < 1:
+            raise ValueError(f"batch must be >= 1, got {batch}")
+        self.config = config
+        self.flow = flow
+        self.batch = batch
+        self.nx, self.ny, self.dx, self.dt = config.nx, config.ny, config.dx, config.dt
+        self.dtype = np.dtype(config.precision)
+        self.step_count = 0
+        self.time = 0.0
+        self._parallel = batch > 1 and config.threads != 1
+        if config.threads > 0:
+            numba.set_num_threads(min(config.threads, numba.config.NUMBA_NUM_THREADS))
+        self.kinds = np.array([_KIND_CODES[getattr(flow, s).kind] for s in SIDES], dtype=np.int64)
+        self.periodic_x, self.periodic_y = flow.periodic_x, flow.periodic_y
+        self.stages = self._stage_list()
+        self._allocate()
+        self._build_pressure_operator()
+        self._fill_ghosts()
+
+    # ------------------------------------------------------------------------------------------
+    # set-up
+    # ------------------------------------------------------------------------------------------
+    def _stage_list(self) -> list[str]:
+        stages = []
+        if self.flow.density:
+            stages.append("advect_density")
+        if self.config.pressure_split == "trapezoidal":
+            stages.append("pressure_gradient_before")
+        stages.append("advect_velocity")
+        if self.config.pressure_split == "trapezoidal":
+            stages.append("pressure_gradient_after")
+        if self.flow.jets:
+            stages.append("jets")
+        if self.config.viscosity.nu > 0.0:
+            stages.append("viscosity")
+        stages.append("project")
+        stages.append("diagnostics")
+        return stages
+
+    def _allocate(self) -> None:
+        B, nx, ny, dt = self.batch, self.nx, self.ny, self.dtype
+        shape_u, shape_v, shape_c = (B, ny + 2, nx + 3), (B, ny + 3, nx + 2), (B, ny + 2, nx + 2)
+        self._u = np.zeros(shape_u, dt)
+        self._v = np.zeros(shape_v, dt)
+        self._u_new = np.zeros(shape_u, dt)
+        self._v_new = np.zeros(shape_v, dt)
+        maccormack = self.config.advection == "maccormack"
+        # MacCormack needs the forward result and the clamp bounds; semi-Lagrangian passes dummies
+        ext_u = shape_u if maccormack else (B, 1, 1)
+        ext_v = shape_v if maccormack else (B, 1, 1)
+        self._u_hat, self._u_min, self._u_max = (np.zeros(ext_u, dt) for _ in range(3))
+        self._v_hat, self._v_min, self._v_max = (np.zeros(ext_v, dt) for _ in range(3))
+        if self.config.pressure_split == "trapezoidal":
+            self._u_tilde = np.zeros(shape_u, dt)
+            self._v_tilde = np.zeros(shape_v, dt)
+        self._dummy = np.zeros((B, 1, 1), dt)
+        self._us_u = np.zeros(shape_u, dt)
+        self._us_v = np.zeros(shape_v, dt)
+        if self.flow.density:
+            self._c = np.zeros(shape_c, dt)
+            self._c_new = np.zeros(shape_c, dt)
+            ext_c = shape_c if maccormack else (B, 1, 1)
+            self._c_hat, self._c_min, self._c_max = (np.zeros(ext_c, dt) for _ in range(3))
+        else:
+            self._c = np.zeros((B, 1, 1), dt)
+        nmax = max(nx, ny) + 3
+        self._tang_base = np.zeros((4, nmax))
+        self._tmask_base = np.zeros((4, nmax))
+        for k, side in enumerate(SIDES):
+            bnd = getattr(self.flow, side)
+            if bnd.kind == "wall" and not bnd.slip:
+                self._tmask_base[k, :] = 1.0
+                self._tang_base[k, :] = bnd.wall_speed
+        self._tang = np.repeat(self._tang_base[None], B, axis=0).astype(dt)
+        self._tmask = np.repeat(self._tmask_base[None], B, axis=0).astype(dt)
+        self._tang_base = self._tang_base.astype(dt)
+        self._tmask_base = self._tmask_base.astype(dt)
+        # jets
+        jets = self.flow.jets
+        J = len(jets)
+        self.jet_position = np.zeros((B, J))
+        self.jet_tilt = np.zeros((B, J))
+        self.jet_on = np.zeros((B, J))
+        for k, jet in enumerate(jets):
+            along = self.config.width if jet.side in ("bottom", "top") else self.config.height
+            self.jet_position[:, k] = 0.5 * along
+        self._jet_side = np.array([_SIDE_CODES[j.side] for j in jets], dtype=np.int64)
+        self._jet_radius = np.array([j.radius for j in jets], dtype=np.float64)
+        self._jet_speed = np.array([j.speed for j in jets], dtype=np.float64)
+        self._jet_model = np.array([0 if j.model == "force" else 1 for j in jets], dtype=np.int64)
+        self._jet_depth = np.array([j.source_depth for j in jets], dtype=np.float64)
+        self._jet_tau = np.array([j.force_tau for j in jets], dtype=np.float64)
+        self._jet_emit = np.array([j.emit_density for j in jets], dtype=np.float64)
+        self.injected_energy = np.zeros(B)
+        # viscosity scratch
+        if "viscosity" in self.stages:
+            self._visc = [np.zeros(shape_u, dt) if k % 2 == 0 else np.zeros(shape_v, dt) for k in range(8)]
+            self._zero_u = np.zeros(shape_u[1:], dt)
+            self._zero_v = np.zeros(shape_v[1:], dt)
+            self._zero_tang = np.zeros((4, nmax), dt)
+        # pressure
+        self._q = np.zeros(shape_c)
+        self._rhs, self._r, self._z, self._p, self._ap = (np.zeros(shape_c) for _ in range(5))
+        # diagnostics
+        self.pressure_iterations = np.zeros(B, dtype=np.int64)
+        self.pressure_residual = np.zeros(B)
+        self.viscosity_iterations = np.zeros(B, dtype=np.int64)
+        self.viscosity_residual = np.zeros(B)
+        self.kinetic_energy = np.zeros(B)
+        self.max_speed = np.zeros(B)
+        self._finite = np.ones(B, dtype=np.bool_)
+
+    def _build_pressure_operator(self) -> None:
+        """Face weights from the static geometry, then the preconditioner's data."""
+        B, nx, ny = self.batch, self.nx, self.ny
+        wx, wy = face_weights(self.flow, nx, ny, self.dx)
+        self._wx = np.repeat(wx[None], B, axis=0)
+        self._wy = np.repeat(wy[None], B, axis=0)
+        self._singular = not self.flow.has_open_side
+        pcfg = self.config.pressure
+        self._method = 0 if pcfg.method == "mgpcg" else 1
+        lnx, lny = [nx], [ny]
+        if self._method == 0:
+            while lnx[-1] * lny[-1] > pcfg.mg_coarsest_cells and min(lnx[-1], lny[-1]) >= 4:
+                if (self.periodic_x and lnx[-1] % 2) or (self.periodic_y and lny[-1] % 2):
+                    break
+                lnx.append((lnx[-1] + 1) // 2)
+                lny.append((lny[-1] + 1) // 2)
+        self._lnx = np.array(lnx, dtype=np.int64)
+        self._lny = np.array(lny, dtype=np.int64)
+        L = len(lnx)
+        mg_shape = (B, L, ny + 3, nx + 3) if self._method == 0 else (B, 1, 1, 1)
+        mdt = self.dtype
+        self._lvl_b, self._lvl_x, self._lvl_t, self._lvl_wx, self._lvl_wy, self._lvl_dinv = (
+            np.zeros(mg_shape, mdt) for _ in range(6))
+        nc = lnx[-1] * lny[-1] if self._method == 0 else 1
+        self._coarse_inv = np.zeros((B, nc, nc), mdt)
+        self._prec = np.zeros((B, ny + 2, nx + 2) if self._method == 1 else (B, 1, 1))
+        self._n_active = np.zeros(B)
+        self._dinv = np.zeros((B, ny + 2, nx + 2))
+        for b in range(B):
+            self._setup_member(b)
+
+    def _setup_member(self, b: int) -> None:
+        nx, ny = self.nx, self.ny
+        pk.inverse_diagonal(self._wx[b], self._wy[b], self._dinv[b], nx, ny)
+        self._n_active[b] = max(1.0, float(np.count_nonzero(self._dinv[b])))
+        if self._method == 1:
+            pk.mic0_factor(self._wx[b], self._wy[b], self._prec[b], nx, ny, self.config.pressure.mic_tau)
+            return
+        wx = np.zeros((ny + 3, nx + 3))
+        wy = np.zeros((ny + 3, nx + 3))
+        wx[: ny + 2, : nx + 2] = self._wx[b]
+        wy[: ny + 2, : nx + 2] = self._wy[b]
+        for level in range(len(self._lnx)):
+            lx, ly = int(self._lnx[level]), int(self._lny[level])
+            if level > 0:
+                wxc = np.zeros_like(wx)
+                wyc = np.zeros_like(wy)
+                pk.coarsen_weights(wx, wy, int(self._lnx[level - 1]), int(self._lny[level - 1]), wxc, wyc, lx, ly)
+                wx, wy = wxc, wyc
+            dinv = np.zeros_like(wx)
+            pk.inverse_diagonal(wx, wy, dinv, lx, ly)
+            self._lvl_wx[b, level] = wx
+            self._lvl_wy[b, level] = wy
+            self._lvl_dinv[b, level] = dinv
+        lx, ly = int(self._lnx[-1]), int(self._lny[-1])
+        self._coarse_inv[b] = pk.coarsest_inverse(wx, wy, lx, ly, self.periodic_x, self.periodic_y)
+
+    # ------------------------------------------------------------------------------------------
+    # stepping
+    # ------------------------------------------------------------------------------------------
+    def _k(self, kernel):
+        return kernel.parallel if self._parallel else kernel.serial
+
+    def _fill_ghosts(self) -> None:
+        self._k(sk.fill_ghosts_batch)(self._u, self._v, self._us_u, self._us_v, self.kinds,
+                                      self._tang, self._tmask, self.nx, self.ny)
+
+    def step(self, n: int = 1) -> None:
+        """Advance every simulation by n time steps of dt.
+
+        Raises:
+            BlowUpError: non-finite fields or kinetic energy above ``config.blowup.max_kinetic_energy``
+                (the state is dumped to HDF5 first).
+        """
+        cfg = self.config
+        scheme = 0 if cfg.advection == "semi_lagrangian" else 1
+        nx, ny, dx, dt = self.nx, self.ny, self.dx, self.dt
+        for _ in range(n):
+            if "advect_density" in self.stages:
+                self._k(sk.advect_scalar_batch)(self._c, self._c_new, self._c_hat, self._c_min, self._c_max,
+                                                self._u, self._v, self.kinds, scheme, cfg.maccormack_clamp,
+                                                dt, dx, nx, ny)
+                self._c, self._c_new = self._c_new, self._c
+            split = "pressure_gradient_before" in self.stages
+            fu, fv = self._u, self._v
+            if split:
+                # the field advected is u - g/2, the advecting velocity stays the divergence-free u
+                self._pressure_gradient(self._u, self._v, self._u_tilde, self._v_tilde, -0.5)
+                fu, fv = self._u_tilde, self._v_tilde
+            self._k(sk.advect_velocity_batch)(fu, fv, self._u, self._v, self._u_new, self._v_new, self._u_hat,
+                                              self._v_hat, self._u_min, self._u_max, self._v_min, self._v_max,
+                                              self._us_u, self._us_v, self.kinds, self._tang, self._tmask,
+                                              scheme, cfg.maccormack_clamp, dt, dx, nx, ny)
+            self._u, self._u_new = self._u_new, self._u
+            self._v, self._v_new = self._v_new, self._v
+            if split:
+                self._pressure_gradient(self._u, self._v, self._dummy, self._dummy, 0.5)
+            if "jets" in self.stages:
+                self._k(sk.jets_batch)(self._u, self._v, self._c, self.flow.density, self._us_u, self._us_v,
+                                       self._tang, self._tmask, self._tang_base, self._tmask_base,
+                                       self._jet_side, self._jet_radius, self._jet_speed, self._jet_model,
+                                       self._jet_depth, self._jet_tau, self._jet_emit, self.jet_position,
+                                       self.jet_tilt, self.jet_on, self.injected_energy, dt, dx, nx, ny)
+            if "viscosity" in self.stages:
+                vc = cfg.viscosity
+                s = self._visc
+                self._k(sk.viscosity_batch)(self._u, self._v, s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7],
+                                            self._zero_u, self._zero_v, self._us_u, self._us_v, self.kinds,
+                                            self._tang, self._zero_tang, self._tmask, self._wx, self._wy,
+                                            vc.nu * dt / dx**2, vc.theta, vc.tol, vc.max_iter,
+                                            self.viscosity_iterations, self.viscosity_residual, nx, ny)
+            self._project()
+            self.step_count += 1
+            self.time += dt
+            if self.step_count % cfg.blowup.check_every == 0:
+                self._check_blowup()
+
+    def _pressure_gradient(self, u, v, out_u, out_v, factor: float) -> None:
+        """out = u + factor grad q; a (B, 1, 1) out means in place."""
+        if out_u.shape[1] == 1:
+            out_u, out_v = u, v
+        self._k(sk.pressure_gradient_batch)(u, v, out_u, out_v, self._q, self._wx, self._wy, factor, self._us_u,
+                                            self._us_v, self.kinds, self._tang, self._tmask, self.nx, self.ny)
+
+    def _project(self) -> None:
+        pc = self.config.pressure
+        self._k(sk.project_batch)(self._u, self._v, self._us_u, self._us_v, self._wx, self._wy, self._dinv, self._q,
+                                  self._rhs, self._r, self._z, self._p, self._ap, self._method, pc.tol,
+                                  pc.max_iter, self._singular, self._n_active, self._lvl_b, self._lvl_x,
+                                  self._lvl_t, self._lvl_wx, self._lvl_wy, self._lvl_dinv, self._lnx, self._lny,
+                                  self._coarse_inv, pc.mg_omega, pc.mg_sweeps, self._prec, self.kinds,
+                                  self._tang, self._tmask, self.pressure_iterations, self.pressure_residual,
+                                  self.nx, self.ny)
+
+    def project(self) -> None:
+        """Make the current velocity divergence-free (one projection, no time advance)."""
+        self._fill_ghosts()
+        self._project()
+
+    def diagnostics(self) -> None:
+        """Refresh ``kinetic_energy``, ``max_speed`` (and the finite flags)."""
+        nxu = self.nx if self.periodic_x else self.nx + 1
+        nyv = self.ny if self.periodic_y else self.ny + 1
+        self._k(sk.diagnostics_batch)(self._u, self._v, self._wx, self._wy, self.dx, nxu, nyv, self.nx,
+                                      self.ny, self.kinetic_energy, self.max_speed, self._finite)
+
+    def _check_blowup(self) -> None:
+        self.diagnostics()
+        bound = self.config.blowup.max_kinetic_energy
+        bad = np.flatnonzero(~self._finite | ~(self.kinetic_energy <= bound))
+        if bad.size == 0:
+            return
+        b = int(bad[0])
+        what = ("non-finite fields" if not self._finite[b]
+                else f"kinetic energy {self.kinetic_energy[b]:.3e} above solver.blowup.max_kinetic_energy={bound:g}")
+        path = self.dump_state(Path(self.config.blowup.dump_dir) / f"blowup_{self.flow.name}_step{self.step_count}.h5",
+                               reason=what)
+        raise BlowUpError(f"blow-up in scene '{self.flow.name}' at step {self.step_count} "
+                          f"(t = {self.time:.4g} s, batch member {b}): {what}; state dumped to {path}",
+                          self.step_count, self.flow.name, path)
+
+    def dump_state(self, path: Path, reason: str = "") -> Path:
+        """Write every state array (with ghosts) and the configuration to an HDF5 file, atomically."""
+        from fluidrl.log.hdf5 import write_h5
+
+        arrays = {"u_face": self._u, "v_face": self._v, "pressure_q": self._q, "wx": self._wx, "wy": self._wy,
+                  "jet_position": self.jet_position, "jet_tilt": self.jet_tilt, "jet_on": self.jet_on,
+                  "kinetic_energy": self.kinetic_energy}
+        if self.flow.density:
+            arrays["density"] = self._c
+        attrs = {"scene": self.flow.name, "step": self.step_count, "time": self.time, "reason": reason,
+                 "config": repr(self.config), "flow": repr(self.flow)}
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        return write_h5(Path(path), arrays, attrs)
+
+    # ------------------------------------------------------------------------------------------
+    # fields
+    # ------------------------------------------------------------------------------------------
+    @property
+    def u(self) -> np.ndarray:
+        return self._u[:, 1:self.ny + 1, 1:self.nx + 2]
+
+    @property
+    def v(self) -> np.ndarray:
+        return self._v[:, 1:self.ny + 2, 1:self.nx + 1]
+
+    @property
+    def density(self) -> np.ndarray:
+        if not self.flow.density:
+            raise AttributeError("this flow carries no density (FlowSpec.density is False)")
+        return self._c[:, 1:self.ny + 1, 1:self.nx + 1]
+
+    @property
+    def pressure(self) -> np.ndarray:
+        return self._q[:, 1:self.ny + 1, 1:self.nx + 1] * (self.dx / self.dt)
+
+    @property
+    def face_weight_x(self) -> np.ndarray:
+        return self._wx[:, 1:self.ny + 1, 1:self.nx + 2]
+
+    @property
+    def face_weight_y(self) -> np.ndarray:
+        return self._wy[:, 1:self.ny + 2, 1:self.nx + 1]
+
+    def face_coordinates(self):
+        """((xu, yu), (xv, yv)): coordinates of u faces (ny, nx + 1) and v faces (ny + 1, nx), m."""
+        dx = self.dx
+        xu, yu = np.meshgrid(np.arange(self.nx + 1) * dx, (np.arange(self.ny) + 0.5) * dx)
+        xv, yv = np.meshgrid((np.arange(self.nx) + 0.5) * dx, np.arange(self.ny + 1) * dx)
+        return (xu, yu), (xv, yv)
+
+    def cell_coordinates(self):
+        """(x, y) of cell centres, each (ny, nx), m."""
+        dx = self.dx
+        return np.meshgrid((np.arange(self.nx) + 0.5) * dx, (np.arange(self.ny) + 0.5) * dx)
+
+    def set_velocity(self, fu, fv, project: bool = False) -> None:
+        """Set u = fu(x, y), v = fv(x, y) at the faces of every simulation (vectorised callables)."""
+        (xu, yu), (xv, yv) = self.face_coordinates()
+        self.u[...] = fu(xu, yu)
+        self.v[...] = fv(xv, yv)
+        if self.periodic_x:
+            self.u[:, :, -1] = self.u[:, :, 0]
+        if self.periodic_y:
+            self.v[:, -1, :] = self.v[:, 0, :]
+        self._fill_ghosts()
+        if project:
+            self.project()
+
+    def cell_velocity(self) -> np.ndarray:
+        """Velocity averaged to cell centres, (B, ny, nx, 2), m/s."""
+        u, v = self.u, self.v
+        return np.stack([0.5 * (u[:, :, :-1] + u[:, :, 1:]), 0.5 * (v[:, :-1, :] + v[:, 1:, :])], axis=-1)
+
+    def vorticity(self) -> np.ndarray:
+        """dv/dx - du/dy at cell centres from the centred velocity, (B, ny, nx), 1/s."""
+        c = self.cell_velocity()
+        return np.gradient(c[..., 1], self.dx, axis=2) - np.gradient(c[..., 0], self.dx, axis=1)
+
+    def divergence(self) -> np.ndarray:
+        """Weighted discrete divergence per cell, (B, ny, nx), 1/s (what the projection removes)."""
+        out = np.zeros((self.batch, self.ny + 2, self.nx + 2))
+        for b in range(self.batch):
+            pk.divergence_rhs(self._u[b], self._v[b], self._us_u[b], self._us_v[b], self._wx[b], self._wy[b],
+                              out[b], self.nx, self.ny)
+        return -out[:, 1:self.ny + 1, 1:self.nx + 1] / self.dx
+
+    def weighted_kinetic_energy(self) -> np.ndarray:
+        """Kinetic energy per simulation in the face-weight norm, (B,), J/m at unit density."""
+        self.diagnostics()
+        return self.kinetic_energy.copy()
+
+    def jet_geometry(self):
+        """Spout centres (B, J, 2) and unit directions (B, J, 2) in world metres (for drawing)."""
+        B, J = self.jet_position.shape
+        origins = np.zeros((B, J, 2))
+        dirs = np.zeros((B, J, 2))
+        W, H = self.config.width, self.config.height
+        for k, jet in enumerate(self.flow.jets):
+            s = jet.side
+            n = {"left": (1.0, 0.0), "right": (-1.0, 0.0), "bottom": (0.0, 1.0), "top": (0.0, -1.0)}[s]
+            pos = self.jet_position[:, k]
+            if s in ("bottom", "top"):
+                origins[:, k, 0] = pos
+                origins[:, k, 1] = 0.0 if s == "bottom" else H
+            else:
+                origins[:, k, 0] = 0.0 if s == "left" else W
+                origins[:, k, 1] = pos
+            th = self.jet_tilt[:, k]
+            dirs[:, k, 0] = n[0] * np.cos(th) - n[1] * np.sin(th)
+            dirs[:, k, 1] = n[0] * np.sin(th) + n[1] * np.cos(th)
+        return origins, dirs
+
+
+def advective_dt(speed: float, dx: float, cfl: float) -> float:
+    """Time step for a target CFL number: dt = cfl dx / speed."""
+    return cfl * dx / max(speed, 1e-300)
+
+
+__all__ = ["BatchSolver", "BlowUpError", "advect_passive", "advective_dt"]
+
+
+def advect_passive(field: np.ndarray, u: np.ndarray, v: np.ndarray, dt: float, dx: float, steps: int,
+                   scheme: str = "maccormack", clamp: bool = True, periodic: bool = False) -> np.ndarray:
+    """Advect a cell-centred scalar by a fixed velocity field for ``steps`` steps of dt.
+
+    Args:
+        field: (ny, nx) values at cell centres.
+        u: (ny, nx + 1) x-velocity on x-faces; v: (ny + 1, nx) y-velocity on y-faces, m/s.
+        scheme: "semi_lagrangian" or "maccormack".
+        periodic: wrap both axes (else zero-gradient sides).
+    Returns:
+        The advected field, (ny, nx).
+    """
+    ny, nx = field.shape
+    c = np.zeros((1, ny + 2, nx + 2))
+    c[0, 1:-1, 1:-1] = field
+    uu = np.zeros((1, ny + 2, nx + 3))
+    vv = np.zeros((1, ny + 3, nx + 2))
+    uu[0, 1:-1, 1:-1] = u
+    vv[0, 1:-1, 1:-1] = v
+    code = BOUNDARY_PERIODIC if periodic else BOUNDARY_OPEN
+    kinds = np.full(4, code, dtype=np.int64)
+    zero_u, zero_v = np.zeros_like(uu), np.zeros_like(vv)
+    tang = np.zeros((1, 4, max(nx, ny) + 3))
+    sk.fill_ghosts_batch.serial(uu, vv, zero_u, zero_v, kinds, tang, tang, nx, ny)
+    mac = scheme == "maccormack"
+    c_new = np.zeros_like(c)
+    extra = [np.zeros_like(c) if mac else np.zeros((1, 1, 1)) for _ in range(3)]
+    for _ in range(steps):
+        sk.advect_scalar_batch.serial(c, c_new, extra[0], extra[1], extra[2], uu, vv, kinds, 1 if mac else 0,
+                                      clamp, dt, dx, nx, ny)
+        c, c_new = c_new, c
+    return c[0, 1:-1, 1:-1].copy()

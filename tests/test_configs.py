@@ -1,0 +1,163 @@
+"""Every config composes with Hydra's compose API and builds typed, validated objects.
+
+In the manner of lightning-hydra-template's tests/test_configs.py: each primary config, with each
+option of each group it uses, goes through ``fluidrl.app`` to typed objects; the YAML files state
+exactly the dataclasses' fields and defaults; values out of range and unknown keys are refused
+with a message naming the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+from importlib.resources import files
+
+import pytest
+from hydra import compose, initialize_config_module
+from hydra.core.global_hydra import GlobalHydra
+from hydra.errors import ConfigCompositionException
+from omegaconf import DictConfig, OmegaConf
+
+from fluidrl import app
+from fluidrl.bench.config import BenchConfig
+from fluidrl.solver.config import ConfigError, SolverConfig
+
+PRIMARY_CONFIGS: dict[str, Callable[[DictConfig], object]] = {"bench": app.bench_job}
+"""Each primary config in conf/ and the app function that builds its job's typed objects."""
+
+CONF = files(app.CONFIG_MODULE)
+
+
+def _compose(name: str, overrides: Sequence[str] = ()) -> DictConfig:
+    with initialize_config_module(app.CONFIG_MODULE, version_base="1.3"):
+        return compose(name, overrides=list(overrides), return_hydra_config=True)
+
+
+def _group_options(group: str) -> list[str]:
+    with initialize_config_module(app.CONFIG_MODULE, version_base="1.3"):
+        return GlobalHydra.instance().config_loader().get_group_options(group)
+
+
+def _groups_used(name: str) -> list[str]:
+    return [g for g in _compose(name).hydra.runtime.choices if not g.startswith("hydra/")]
+
+
+def _cases() -> list[tuple[str, str, str]]:
+    return [(name, group, option) for name in PRIMARY_CONFIGS for group in _groups_used(name) for option in _group_options(group)]
+
+
+def test_primary_configs_are_the_yaml_files_at_the_top_of_conf() -> None:
+    on_disk = {p.name.removesuffix(".yaml") for p in CONF.iterdir() if p.name.endswith(".yaml")}
+    assert on_disk == set(PRIMARY_CONFIGS)
+
+
+def test_every_group_option_is_composed_by_some_primary_config() -> None:
+    """No YAML file in a group goes untested: each belongs to a group a primary config uses."""
+    groups = {g for name in PRIMARY_CONFIGS for g in _groups_used(name)}
+    for folder in CONF.iterdir():
+        if folder.is_dir() and folder.name not in ("hydra", "__pycache__"):
+            yamls = [p.name for p in folder.iterdir() if p.name.endswith(".yaml")]
+            assert not yamls or folder.name in groups, f"conf/{folder.name}/ holds {yamls} but no primary config uses it"
+
+
+@pytest.mark.parametrize("name", sorted(PRIMARY_CONFIGS))
+def test_primary_config_builds_typed_objects(name: str) -> None:
+    PRIMARY_CONFIGS[name](_compose(name))
+
+
+@pytest.mark.parametrize(("name", "group", "option"), _cases())
+def test_group_option_builds_typed_objects(name: str, group: str, option: str) -> None:
+    PRIMARY_CONFIGS[name](_compose(name, [f"{group}={option}"]))
+
+
+def _yaml_keys_and_values(path: str) -> dict:
+    data = OmegaConf.to_container(OmegaConf.load(CONF.joinpath(path)))
+    data.pop("defaults", None)
+    return data
+
+
+def _defaults(schema: type) -> dict:
+    return dataclasses.asdict(schema())
+
+
+def test_solver_default_yaml_states_every_field_at_its_default() -> None:
+    assert _yaml_keys_and_values("solver/default.yaml") == _defaults(SolverConfig)
+
+
+def test_bench_yaml_states_every_field_at_its_default() -> None:
+    assert _yaml_keys_and_values("bench.yaml")["bench"] == _defaults(BenchConfig)
+
+
+def test_solver_defaults_are_the_papers_table_2() -> None:
+    solver = app.solver_config(_compose("bench").solver)
+    assert (solver.width, solver.height, solver.nx, solver.ny, solver.dt) == (5.0, 3.0, 160, 96, 0.02)
+
+
+def test_overrides_reach_the_typed_objects() -> None:
+    bench, solver = app.bench_job(_compose("bench", ["solver.nx=320", "solver.ny=192", "bench.mode=full"]))
+    assert (solver.nx, solver.ny, solver.dx, bench.mode) == (320, 192, 5.0 / 320, "full")
+    assert isinstance(solver.pressure, type(SolverConfig().pressure))
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ("solver.dt=-1", r"^solver\.dt must be > 0 s, got -1\.0$"),
+        ("solver.nx=4", r"^solver\.nx must be in \[8, 4096\], got 4$"),
+        ("solver.pressure.tol=0", r"^solver\.pressure\.tol must be in \(0, 1\), got 0\.0$"),
+        ("bench.mode=bogus", r"^bench\.mode must be one of \('quick', 'full'\), got 'bogus'$"),
+        ("bench.cases=[taylor_green,bogus]", r"^bench\.cases\[1\] must be one of"),
+        ("bench.windows=0", r"^bench\.windows must be in \[1, 1000\], got 0$"),
+        ("bench.batch=0", r"^bench\.batch must be in \[1, 4096\], got 0$"),
+        ("bench.warmup_steps=-1", r"^bench\.warmup_steps must be >= 0, got -1$"),
+        ("bench.window_steps=0", r"^bench\.window_steps must be >= 1, got 0$"),
+    ],
+)
+def test_out_of_range_values_are_refused_naming_the_key(override: str, message: str) -> None:
+    cfg = _compose("bench", [override])
+    with pytest.raises(ConfigError, match=message):
+        app.bench_job(cfg)
+
+
+def test_unknown_key_is_refused_when_composing() -> None:
+    with pytest.raises(ConfigCompositionException) as info:
+        _compose("bench", ["solver.foo=1"])
+    assert "solver.foo" in str(info.value.__cause__)
+
+
+@pytest.mark.parametrize(
+    ("override", "key"),
+    [("+solver.foo=1", "solver.foo"), ("++solver.pressure.foo=1", "solver.pressure.foo"), ("+bench.foo=1", "bench.foo"), ("+foo=1", "foo")],
+)
+def test_unknown_key_added_with_plus_is_refused_when_typing(override: str, key: str) -> None:
+    # `+key=value` bypasses the struct flag while composing; the typing step must still refuse it.
+    cfg = _compose("bench", [override])
+    with pytest.raises(ConfigError, match=rf"^unknown key {key}\b"):
+        app.bench_job(cfg)
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ("solver.dt=???", r"^solver\.dt: Missing mandatory value"),  # not silently the default
+        ("solver.pressure.tol=${nope}", r"^solver\.pressure\.tol: Interpolation key 'nope' not found"),
+    ],
+)
+def test_missing_and_unresolvable_values_are_refused(override: str, message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        app.bench_job(_compose("bench", [override]))
+
+
+def test_wrong_type_is_refused() -> None:
+    with pytest.raises(ConfigCompositionException) as info:
+        _compose("bench", ["solver.nx=abc"])
+    assert "solver.nx" in str(info.value.__cause__)
+
+
+def test_plain_mappings_are_typed_and_checked_the_same_way() -> None:
+    assert app.solver_config({"nx": 320, "ny": 192}).dx == 5.0 / 320
+    assert app.bench_config({}) == BenchConfig()
+    with pytest.raises(ConfigError, match=r"^unknown key solver\.viscosity\.mu$"):
+        app.solver_config({"viscosity": {"mu": 1.0}})
+    with pytest.raises(ConfigError, match=r"^bench\.windows: "):
+        app.bench_config({"windows": "many"})

@@ -1,0 +1,95 @@
+"""The Rerun and HDF5 writers: files that their own tools accept, written atomically."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fluidrl.log.hdf5 import read_h5, write_h5
+from fluidrl.log.rerun_log import RerunLogger
+
+
+def _rerun_cli() -> str:
+    """The `rerun` executable shipped by rerun-sdk: beside this Python first, then on PATH."""
+    beside = Path(sys.executable).parent / "rerun"
+    found = str(beside) if beside.exists() else shutil.which("rerun")
+    if found is None:
+        pytest.fail("the rerun CLI (from rerun-sdk) is not installed beside this Python nor on PATH")
+    return found
+
+
+def test_rerun_recording_verifies(tmp_path: Path) -> None:
+    path = tmp_path / "run" / "smoke.rrd"
+    ny, nx = 12, 20
+    with RerunLogger(path, recording_id="test") as log:
+        assert log.tmp_path.exists() and not path.exists()  # only the temporary file while recording
+        for step in range(3):
+            log.set_step(step, sim_time=0.02 * step)
+            log.scalar("rollout/return", float(step))
+            speed = np.linspace(0.0, 1.0, ny * nx).reshape(ny, nx)
+            speed[0, 0] = np.nan
+            log.field("speed", speed)
+            log.field("density", np.zeros((ny, nx)), cmap="magma", vmin=0.0, vmax=1.0)
+            log.arrows("jets", np.array([[2.5, 0.0]]), np.array([[0.0, 0.5]]), colors=[255, 128, 0])
+            log.points("body", np.array([[2.5, 1.5]]), radii=0.1)
+            log.lines("body_outline", [np.array([[2.0, 1.0], [3.0, 1.0], [3.0, 2.0]])])
+    assert path.exists() and not log.tmp_path.exists()
+    assert log.close() == path  # a second close does nothing
+    rerun = _rerun_cli()
+    verify = subprocess.run([rerun, "rrd", "verify", str(path)], check=False, capture_output=True, text=True, timeout=60)
+    # `verify` exits 0 on a file it cannot read at all ("0 files verified"), so count the files too.
+    assert verify.returncode == 0 and "1 file verified without error" in verify.stdout + verify.stderr, verify
+    printed = subprocess.run([rerun, "rrd", "print", str(path)], check=False, capture_output=True, text=True, timeout=60)
+    assert printed.returncode == 0, printed
+    for entity in ("/metrics/rollout/return", "/scene/fluid/speed", "/scene/fluid/density", "/scene/jets", "/scene/body"):
+        assert f"- {entity} -" in printed.stdout, entity
+
+
+def test_field_image_has_the_top_of_the_domain_first(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    logged = {}
+    log = RerunLogger(tmp_path / "flip.rrd")
+    monkeypatch.setattr(log._stream, "log", lambda entity, archetype, **kw: logged.__setitem__(entity, archetype))
+    values = np.zeros((4, 3))
+    values[0, :] = 1.0  # bottom row of the domain at its maximum
+    log.field("speed", values, cmap="gray")
+    image = logged["scene/fluid/speed"]
+    pixels = np.asarray(image.buffer.as_arrow_array()[0].values).reshape(4, 3, 3)
+    assert (pixels[-1] == 255).all() and (pixels[:-1] == 0).all()
+    monkeypatch.undo()
+    log.close()
+
+
+def test_rerun_logger_refuses_other_suffixes(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match=r"\.rrd"):
+        RerunLogger(tmp_path / "run.h5")
+
+
+def test_hdf5_round_trip(tmp_path: Path) -> None:
+    arrays = {
+        "u_face": np.arange(12.0).reshape(3, 4),
+        "state/p_cell": np.ones((2, 2), dtype=np.float32),
+        "flags": np.array([True, False]),
+    }
+    attrs = {"step": 7, "dt": 0.02, "scene": "balance", "shape": np.array([3, 4])}
+    path = write_h5(tmp_path / "dump.h5", arrays, attrs)
+    got_arrays, got_attrs = read_h5(path)
+    assert got_arrays.keys() == arrays.keys()
+    for name, array in arrays.items():
+        np.testing.assert_array_equal(got_arrays[name], array)
+        assert got_arrays[name].dtype == array.dtype
+    assert got_attrs["step"] == 7 and got_attrs["dt"] == 0.02 and got_attrs["scene"] == "balance"
+    np.testing.assert_array_equal(got_attrs["shape"], [3, 4])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["dump.h5"]  # no temporary file left
+
+
+def test_hdf5_failed_write_keeps_the_old_file(tmp_path: Path) -> None:
+    path = write_h5(tmp_path / "dump.h5", {"a": np.zeros(3)}, {})
+    with pytest.raises(TypeError):
+        write_h5(path, {"a": np.ones(3)}, {"bad": object()})
+    np.testing.assert_array_equal(read_h5(path)[0]["a"], np.zeros(3))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["dump.h5"]
