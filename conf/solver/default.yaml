@@ -11,7 +11,7 @@ ny: 96                     # cells in y
 width: 5.0                 # domain width W, m; width/nx must equal height/ny (square cells)
 height: 3.0                # domain height H, m
 dt: 0.02                   # time step, s (one env step)
-advection: maccormack      # semi_lagrangian (RK2 backtrace, bilinear) | maccormack (second order)
+advection: semi_lagrangian  # semi_lagrangian (RK2 backtrace, bilinear) | maccormack (second order); SL is the smoke-jet Pareto pick (README)
 maccormack_clamp: true     # clamp MacCormack to the values around the backtraced point (Selle et al. 2008)
 pressure_split: trapezoidal  # trapezoidal: half the last pressure gradient before advection, half after (2nd order) | plain
 precision: float64         # field precision: float64 | float32 (CG vectors are always float64)
@@ -22,9 +22,10 @@ pressure:                  # variational pressure projection (Batty et al. 2007)
   method: mgpcg            # mgpcg (multigrid-preconditioned CG) | mic0pcg (modified incomplete Cholesky)
   tol: 1.0e-6              # stop when ||r||_2 / ||b||_2 <= tol, in (0, 1)
   max_iter: 500            # CG iterations at most per solve
-  mg_sweeps: 4             # damped-Jacobi sweeps before and after each coarse correction, in [1, 32]
+  mg_sweeps: 3             # damped-Jacobi sweeps before and after each coarse correction, in [1, 32]
   mg_omega: 0.8            # Jacobi damping factor, in (0, 1]
   mg_coarsest_cells: 96    # coarsen until a level has at most this many cells (dense solve there)
+  mg_precision: float32   # V-cycle level arrays; CG vectors stay float64
   mic_tau: 0.97            # MIC(0) modification (0: plain IC(0), 1: fully modified)
 
 viscosity:                 # implicit viscosity; off when nu == 0, as in the paper

@@ -40,12 +40,15 @@ class PressureConfig:
     """Stop when ||r||_2 / ||b||_2 <= tol, b = -divergence of the intermediate velocity."""
     max_iter: int = 500
     """CG iterations at most per solve."""
-    mg_sweeps: int = 4
+    mg_sweeps: int = 3
     """Damped-Jacobi sweeps before and (the same number) after each coarse correction."""
     mg_omega: float = 0.8
     """Jacobi damping factor."""
     mg_coarsest_cells: int = 96
     """Coarsen until a level has at most this many cells; that level is solved by a dense pseudo-inverse."""
+    mg_precision: str = "float32"
+    """Precision of the V-cycle's level arrays. The CG vectors (and so the tolerance reached) stay
+    float64; a float32 preconditioner halves the V-cycle's memory traffic."""
     mic_tau: float = 0.97
     """MIC(0) modification parameter (0: plain IC(0), 1: fully modified)."""
 
@@ -56,6 +59,7 @@ class PressureConfig:
         _check(1 <= self.mg_sweeps <= 32, "solver.pressure.mg_sweeps", "in [1, 32]", self.mg_sweeps)
         _check(0.0 < self.mg_omega <= 1.0, "solver.pressure.mg_omega", "in (0, 1]", self.mg_omega)
         _check(4 <= self.mg_coarsest_cells <= 1024, "solver.pressure.mg_coarsest_cells", "in [4, 1024]", self.mg_coarsest_cells)
+        _check(self.mg_precision in PRECISIONS, "solver.pressure.mg_precision", f"one of {PRECISIONS}", self.mg_precision)
         _check(0.0 <= self.mic_tau <= 1.0, "solver.pressure.mic_tau", "in [0, 1]", self.mic_tau)
 
 
@@ -108,7 +112,7 @@ class SolverConfig:
     """Domain height H in m."""
     dt: float = 0.02
     """Time step in s (one env step)."""
-    advection: str = "maccormack"
+    advection: str = "semi_lagrangian"
     """semi_lagrangian (RK2 backtrace, bilinear) or maccormack (second order, with clamp)."""
     maccormack_clamp: bool = True
     """Clamp the MacCormack result to the values around the backtraced point (Selle et al. 2008)."""

@@ -187,7 +187,7 @@ class BatchSolver:
         self._lny = np.array(lny, dtype=np.int64)
         L = len(lnx)
         mg_shape = (B, L, ny + 3, nx + 3) if self._method == 0 else (B, 1, 1, 1)
-        mdt = self.dtype
+        mdt = np.dtype(pcfg.mg_precision)
         self._lvl_b, self._lvl_x, self._lvl_t, self._lvl_wx, self._lvl_wy, self._lvl_dinv = (
             np.zeros(mg_shape, mdt) for _ in range(6))
         nc = lnx[-1] * lny[-1] if self._method == 0 else 1
@@ -288,7 +288,8 @@ class BatchSolver:
         """out = u + factor grad q; a (B, 1, 1) out means in place."""
         if out_u.shape[1] == 1:
             out_u, out_v = u, v
-        self._k(sk.pressure_gradient_batch)(u, v, out_u, out_v, self._q, self._wx, self._wy, factor, self._us_u,
+        self._k(sk.pressure_gradient_batch)(u, v, out_u, out_v, self._q, self._wx, self._wy, factor, factor < 0.0,
+                                            self._us_u,
                                             self._us_v, self.kinds, self._tang, self._tmask, self.nx, self.ny)
 
     def _project(self) -> None:

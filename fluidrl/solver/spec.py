@@ -68,7 +68,7 @@ class JetSpec:
     source_depth: float = 0.24
     """Depth of the force model's source region into the domain, m."""
     force_tau: float = 0.02
-    """Relaxation time of the force model in s (f = profile * (u_jet - u) / tau, integrated implicitly)."""
+    """Relaxation time of the force model in s (f = profile * (u_jet - u) / tau, integrated exactly per step)."""
     emit_density: float = 1.0
     """Smoke density the jet emits while on (0: none)."""
 

@@ -8,8 +8,9 @@ Coverage: a face or cell of width dx takes the overlap of its extent with the sp
 pos + r] (and, for the force model, with [0, depth] from the wall) divided by dx, so a moving jet
 changes the flow smoothly and its integrated width is exactly 2 r.
 
-Force model: in the source region f = cov (U d - u) / tau, integrated implicitly
-(u <- (u + k U d) / (1 + k), k = cov dt / tau), so the jet saturates at its speed at any dt.
+Force model: in the source region f = cov (U d - u) / tau, integrated exactly over the step
+(u <- U d + (u - U d) exp(-cov dt / tau)), so the jet saturates at its speed and its strength
+does not depend on dt.
 Inflow model: the side's boundary faces under the spout carry U (d . n) cov, and the tangential
 ghost carries U (d . t) (a wall moving with the jet).
 """
@@ -98,9 +99,9 @@ def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_b
                         dep = x if s == 0 else width - x
                     cov = _overlap(a, half, lo, hi) * _overlap(dep, half, 0.0, d)
                     if cov > 0.0:
-                        kc = kk * cov
                         old = u[j, i]
-                        new = (old + kc * big_u * dxd) / (1.0 + kc)
+                        target = big_u * dxd
+                        new = target + (old - target) * math.exp(-kk * cov)
                         u[j, i] = new
                         injected += 0.5 * (new * new - old * old) * area
             for j in range(j0, j1 + 1):
@@ -115,9 +116,9 @@ def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_b
                         dep = x if s == 0 else width - x
                     cov = _overlap(a, half, lo, hi) * _overlap(dep, half, 0.0, d)
                     if cov > 0.0:
-                        kc = kk * cov
                         old = v[j, i]
-                        new = (old + kc * big_u * dyd) / (1.0 + kc)
+                        target = big_u * dyd
+                        new = target + (old - target) * math.exp(-kk * cov)
                         v[j, i] = new
                         injected += 0.5 * (new * new - old * old) * area
             if has_density and emit[k] > 0.0:

@@ -465,3 +465,45 @@ def add_pressure_gradient(u_face, v_face, q, wx, wy, factor, nx, ny, periodic_x,
     if periodic_y:
         for i in range(1, nx + 1):
             v_face[ny + 1, i] = v_face[1, i]
+
+
+@njit(fastmath=FASTMATH)
+def shift_wall_ghosts(u_face, v_face, q, wx, wy, kinds, tmask, factor, nx, ny):
+    """For the shifted field u + factor grad q (not itself a velocity), extend the shift to the
+    walls: the wall-normal boundary face takes the shift of its interior neighbour (and its ghost
+    is re-extrapolated), and a no-slip wall's tangential ghost moves by 2 factor g, so the shifted
+    field is smooth up to the wall instead of being pinned to the wall velocity there.
+    Ghosts must have been filled by the wall rule first.
+    """
+    if kinds[0] == 0:
+        for j in range(1, ny + 1):
+            if wx[j, 2] > 0.0:
+                u_face[j, 1] += factor * (q[j, 2] - q[j, 1])
+                u_face[j, 0] = 2.0 * u_face[j, 1] - u_face[j, 2]
+        for j in range(1, ny + 2):
+            if tmask[0, j] > 0.0 and wy[j, 1] > 0.0:
+                v_face[j, 0] += 2.0 * factor * (q[j, 1] - q[j - 1, 1])
+    if kinds[1] == 0:
+        for j in range(1, ny + 1):
+            if wx[j, nx] > 0.0:
+                u_face[j, nx + 1] += factor * (q[j, nx] - q[j, nx - 1])
+                u_face[j, nx + 2] = 2.0 * u_face[j, nx + 1] - u_face[j, nx]
+        for j in range(1, ny + 2):
+            if tmask[1, j] > 0.0 and wy[j, nx] > 0.0:
+                v_face[j, nx + 1] += 2.0 * factor * (q[j, nx] - q[j - 1, nx])
+    if kinds[2] == 0:
+        for i in range(1, nx + 1):
+            if wy[2, i] > 0.0:
+                v_face[1, i] += factor * (q[2, i] - q[1, i])
+                v_face[0, i] = 2.0 * v_face[1, i] - v_face[2, i]
+        for i in range(1, nx + 2):
+            if tmask[2, i] > 0.0 and wx[1, i] > 0.0:
+                u_face[0, i] += 2.0 * factor * (q[1, i] - q[1, i - 1])
+    if kinds[3] == 0:
+        for i in range(1, nx + 1):
+            if wy[ny, i] > 0.0:
+                v_face[ny + 1, i] += factor * (q[ny, i] - q[ny - 1, i])
+                v_face[ny + 2, i] = 2.0 * v_face[ny + 1, i] - v_face[ny, i]
+        for i in range(1, nx + 2):
+            if tmask[3, i] > 0.0 and wx[ny, i] > 0.0:
+                u_face[ny + 1, i] += 2.0 * factor * (q[ny, i] - q[ny, i - 1])

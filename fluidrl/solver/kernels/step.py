@@ -6,6 +6,8 @@ kernel exists twice, compiled serial (one simulation, or one thread) and paralle
 :func:`batch_kernel` builds both from the same Python source.
 """
 
+import types
+
 import numpy as np
 from numba import njit, prange
 
@@ -15,6 +17,7 @@ from fluidrl.solver.kernels.boundary import fill_scalar_ghosts, fill_velocity_gh
 from fluidrl.solver.kernels.jets import apply_jets
 from fluidrl.solver.kernels.pressure import (
     add_pressure_gradient,
+    shift_wall_ghosts,
     divergence_rhs,
     pcg_solve,
     subtract_gradient,
@@ -27,7 +30,11 @@ class BatchKernel:
 
     def __init__(self, fn):
         self.serial = njit(cache=True, fastmath=FASTMATH)(fn)
-        self.parallel = njit(cache=True, fastmath=FASTMATH, parallel=True)(fn)
+        # numba's cache index is named after the function's qualname and line, not its flags: the
+        # parallel build must be a differently named copy or it would load the serial machine code
+        twin = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__ + "_parallel", fn.__defaults__, fn.__closure__)
+        twin.__qualname__ = fn.__qualname__ + "_parallel"
+        self.parallel = njit(cache=True, fastmath=FASTMATH, parallel=True)(twin)
         self.__doc__ = fn.__doc__
         self.__name__ = fn.__name__
 
@@ -44,8 +51,10 @@ def fill_ghosts_batch(u, v, us_u, us_v, kinds, tang, tmask, nx, ny):
 
 
 @batch_kernel
-def pressure_gradient_batch(u, v, out_u, out_v, q, wx, wy, factor, us_u, us_v, kinds, tang, tmask, nx, ny):
-    """out = u + factor grad q on open faces of every simulation (out may alias u), ghosts refilled."""
+def pressure_gradient_batch(u, v, out_u, out_v, q, wx, wy, factor, shift_ghosts, us_u, us_v, kinds, tang,
+                            tmask, nx, ny):
+    """out = u + factor grad q on open faces of every simulation (out may alias u), ghosts refilled
+    (shift_ghosts: for a shifted field that is not itself a velocity, see shift_wall_ghosts)."""
     px = kinds[0] == 2
     py = kinds[2] == 2
     for b in prange(u.shape[0]):
@@ -54,6 +63,8 @@ def pressure_gradient_batch(u, v, out_u, out_v, q, wx, wy, factor, us_u, us_v, k
             out_v[b][:, :] = v[b]
         add_pressure_gradient(out_u[b], out_v[b], q[b], wx[b], wy[b], factor, nx, ny, px, py)
         fill_velocity_ghosts(out_u[b], out_v[b], us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
+        if shift_ghosts:
+            shift_wall_ghosts(out_u[b], out_v[b], q[b], wx[b], wy[b], kinds, tmask[b], factor, nx, ny)
 
 
 @batch_kernel

@@ -1,0 +1,294 @@
+"""``fluidrl bench``: the solver's run time against its error, on the validation cases and the
+paper's smoke jet scene. Prints a table, writes ``bench.json``, ``bench_pareto.png`` and a Rerun
+recording of the smoke jet scene into the run directory.
+
+Timing: each measurement runs ``warmup_steps`` first (compilation, caches), then ``windows``
+windows of ``window_steps`` steps; the median window is reported. Speed lives here, never in tests.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import platform
+import statistics
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+from fluidrl.bench import cases
+from fluidrl.bench.config import BenchConfig
+from fluidrl.solver import BatchSolver, SolverConfig
+
+
+def _variant(base: SolverConfig, **kw) -> SolverConfig:
+    pressure = dict(kw.pop("pressure", {}))
+    viscosity = dict(kw.pop("viscosity", {}))
+    cfg = dataclasses.replace(base, **kw)
+    if pressure:
+        cfg = dataclasses.replace(cfg, pressure=dataclasses.replace(cfg.pressure, **pressure))
+    if viscosity:
+        cfg = dataclasses.replace(cfg, viscosity=dataclasses.replace(cfg.viscosity, **viscosity))
+    return cfg
+
+
+def _label(cfg: SolverConfig) -> str:
+    return (f"{cfg.advection[:3]}/{cfg.pressure.method}/tol{cfg.pressure.tol:g}/{cfg.precision[-2:]}/"
+            f"dt{cfg.dt:g}/{cfg.pressure_split[:4]}")
+
+
+def time_steps(sim: BatchSolver, bench: BenchConfig, phase=None) -> dict:
+    """Median steps/s over timing windows of the scripted smoke jet (after warm-up)."""
+    cases.run_smoke_jet(sim, max(bench.warmup_steps, 1), phase)
+    rates, iters = [], []
+    for _ in range(bench.windows):
+        t0 = time.perf_counter()
+        n_it = 0
+        for _ in range(bench.window_steps):
+            cases.drive_jet(sim, phase)
+            sim.step(1)
+            n_it += int(sim.pressure_iterations.mean())
+        rates.append(bench.window_steps / (time.perf_counter() - t0))
+        iters.append(n_it / bench.window_steps)
+    div = float(np.abs(sim.divergence()).max())
+    return {"steps_per_s": statistics.median(rates), "steps_per_s_windows": rates,
+            "pressure_iterations": statistics.mean(iters), "max_divergence": div,
+            "pressure_residual": float(sim.pressure_residual.max())}
+
+
+def smoke_jet_error(cfg: SolverConfig, reference: np.ndarray, t_end: float) -> float:
+    """Relative L2 difference of the cell velocity at t_end against the reference run."""
+    sim = BatchSolver(cfg, cases.smoke_jet_flow(), 1)
+    cases.run_smoke_jet(sim, int(round(t_end / cfg.dt)))
+    vel = sim.cell_velocity()[0]
+    return float(np.linalg.norm(vel - reference) / np.linalg.norm(reference))
+
+
+def _pareto(points: list[tuple[float, float]]) -> list[bool]:
+    """True where no other point is both faster (less time) and more accurate (less error)."""
+    out = []
+    for k, (t, e) in enumerate(points):
+        out.append(not any((t2 <= t and e2 <= e) and (t2 < t or e2 < e) for j, (t2, e2) in enumerate(points) if j != k))
+    return out
+
+
+def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path) -> dict:
+    """Run the benchmark; returns the results written to ``bench.json``."""
+    output_dir = Path(output_dir)
+    output_dir.mkdir(parents=True, exist_ok=True)
+    full = bench.mode == "full"
+    results: dict = {"mode": bench.mode, "machine": {"cpu_count": os.cpu_count(), "numba_threads": numba.get_num_threads(),
+                                                     "threading_layer": None, "platform": platform.platform()},
+                     "solver": dataclasses.asdict(solver), "cases": {}}
+    t_start = time.perf_counter()
+    for case in bench.cases:
+        print(f"[bench] {case} ...", flush=True)
+        results["cases"][case] = CASES[case](bench, solver, output_dir, full)
+    try:
+        results["machine"]["threading_layer"] = numba.threading_layer()
+    except ValueError:
+        pass
+    results["wall_seconds"] = time.perf_counter() - t_start
+    _print_table(results)
+    path = output_dir / "bench.json"
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(results, indent=1, default=float))
+    os.replace(tmp, path)
+    if bench.plot:
+        _plot(results, output_dir / "bench_pareto.png")
+    print(f"[bench] wrote {path} ({results['wall_seconds']:.0f} s)")
+    return results
+
+
+# ----------------------------------------------------------------------------------------------
+# cases
+# ----------------------------------------------------------------------------------------------
+def _case_taylor_green(bench, solver, out, full):
+    rows = []
+    ns = (32, 64, 128, 256) if full else (32, 64)
+    for adv in ("semi_lagrangian", "maccormack"):
+        for n in ns:
+            cfg = _variant(solver, advection=adv, pressure={"tol": 1e-8})
+            r = cases.taylor_green(cfg, n)
+            rows.append({"config": f"{adv}/N{n}", "n": n, "advection": adv, "error": r["l2"],
+                         "energy_ratio": r["energy_ratio"], "time": r["seconds_per_sim_second"],
+                         "pressure_iterations": r["pressure_iterations"]})
+    _orders(rows, "advection")
+    return {"metric": "L2 velocity error at t = 2 (nu = 0.01)", "time_unit": "s per simulated s", "rows": rows}
+
+
+def _orders(rows, key):
+    by = {}
+    for r in rows:
+        by.setdefault(r[key], []).append(r)
+    for group in by.values():
+        group.sort(key=lambda r: r["n"])
+        for a, b in zip(group, group[1:]):
+            b["order"] = float(np.log2(a["error"] / b["error"]))
+
+
+def _case_cavity(re):
+    def run_case(bench, solver, out, full):
+        rows = []
+        ns = (32, 64, 128) if full else (32,)
+        schemes = ("semi_lagrangian", "maccormack")
+        for adv in schemes:
+            for n in ns:
+                cfg = _variant(solver, advection=adv, pressure={"tol": 1e-8})
+                r = cases.lid_driven_cavity(cfg, n, re)
+                row = {"config": f"{adv}/N{n}", "n": n, "advection": adv, "error": r["max_error"],
+                       "time": r["seconds_per_sim_second"], "t_steady": r["t_steady"]}
+                if adv == "semi_lagrangian":
+                    # numerical viscosity of linear SL ~ U dx / 4 (validation.md): effective Reynolds number
+                    row["effective_re"] = 1.0 / (1.0 / re + 0.25 / n)
+                rows.append(row)
+        _orders(rows, "advection")
+        return {"metric": f"max centreline error vs Ghia et al. 1982, Re {re}", "time_unit": "s per simulated s",
+                "rows": rows}
+    return run_case
+
+
+def _case_smoke_jet(bench, solver, out, full):
+    t_end = 1.0
+    ref_cfg = _variant(solver, advection="maccormack", dt=solver.dt / 4, pressure={"tol": 1e-10, "method": "mgpcg"},
+                       precision="float64")
+    ref = BatchSolver(ref_cfg, cases.smoke_jet_flow(), 1)
+    cases.run_smoke_jet(ref, int(round(t_end / ref_cfg.dt)))
+    reference = ref.cell_velocity()[0]
+    grid = []
+    advs = ("semi_lagrangian", "maccormack")
+    methods = ("mgpcg", "mic0pcg")
+    tols = (1e-4, 1e-6, 1e-8) if full else (1e-6,)
+    precs = ("float64", "float32") if full else ("float64",)
+    dts = (solver.dt, solver.dt / 2) if full else (solver.dt,)
+    for adv in advs:
+        for method in methods:
+            for tol in tols:
+                for prec in precs:
+                    for dt in dts:
+                        grid.append(_variant(solver, advection=adv, dt=dt, precision=prec,
+                                             pressure={"tol": tol, "method": method}))
+    rows = []
+    for cfg in grid:
+        sim = BatchSolver(cfg, cases.smoke_jet_flow(), 1)
+        timing = time_steps(sim, bench)
+        err = smoke_jet_error(cfg, reference, t_end)
+        rows.append({"config": _label(cfg), "advection": cfg.advection, "method": cfg.pressure.method,
+                     "tol": cfg.pressure.tol, "precision": cfg.precision, "dt": cfg.dt, "error": err,
+                     "time": 1.0 / (timing["steps_per_s"] * cfg.dt), **timing})
+        print(f"  {rows[-1]['config']:48s} {timing['steps_per_s']:8.1f} steps/s  it {timing['pressure_iterations']:5.1f}"
+              f"  err {err:.3e}", flush=True)
+    # batched: B simulations on all cores, in aggregate, for the default configuration
+    batched = {}
+    for cfg in (solver,):
+        sim1 = BatchSolver(cfg, cases.smoke_jet_flow(), 1)
+        one = time_steps(sim1, bench)
+        simb = BatchSolver(cfg, cases.smoke_jet_flow(), bench.batch)
+        phase = np.linspace(0.0, 3.0, bench.batch, endpoint=False)
+        many = time_steps(simb, bench, phase)
+        batched = {"config": _label(cfg), "single_steps_per_s": one["steps_per_s"], "batch": bench.batch,
+                   "threads": numba.get_num_threads(),
+                   "batch_steps_per_s": many["steps_per_s"], "aggregate_env_steps_per_s": many["steps_per_s"] * bench.batch,
+                   "aggregate_over_single": many["steps_per_s"] * bench.batch / one["steps_per_s"]}
+    # what skipping a feature saves (same run, default configuration)
+    skipped = {}
+    base_rate = batched["single_steps_per_s"]
+    variants = {
+        "density (smoke) off": (solver, cases.smoke_jet_flow(density=False)),
+        "viscosity on (nu = 1e-3)": (_variant(solver, viscosity={"nu": 1e-3}), cases.smoke_jet_flow()),
+        "pressure_split plain": (_variant(solver, pressure_split="plain"), cases.smoke_jet_flow()),
+    }
+    for name, (cfg, flow) in variants.items():
+        sim = BatchSolver(cfg, flow, 1)
+        r = time_steps(sim, bench)
+        skipped[name] = {"steps_per_s": r["steps_per_s"], "ratio_to_default": r["steps_per_s"] / base_rate,
+                         "stages": sim.stages}
+    if bench.record:
+        _record(solver, out)
+    return {"metric": f"relative L2 velocity difference at t = {t_end} s vs MacCormack, dt/4, tol 1e-10",
+            "time_unit": "s per simulated s", "rows": rows, "batched": batched, "features": skipped,
+            "stages_default": BatchSolver(solver, cases.smoke_jet_flow(), 1).stages}
+
+
+def _record(solver: SolverConfig, out: Path) -> None:
+    from fluidrl.log.rerun_log import RerunLogger
+
+    sim = BatchSolver(solver, cases.smoke_jet_flow(), 1)
+    with RerunLogger(out / "smoke_jet.rrd", application_id="fluidrl_bench") as log:
+        for k in range(150):
+            cases.drive_jet(sim)
+            sim.step(1)
+            if k % 3 == 0:
+                log.set_step(sim.step_count, sim.time)
+                vel = sim.cell_velocity()[0]
+                log.field("speed", np.hypot(vel[..., 0], vel[..., 1]), cmap="magma")
+                log.field("vorticity", sim.vorticity()[0], cmap="RdBu_r")
+                log.field("density", sim.density[0], cmap="gray", vmin=0.0, vmax=1.0)
+                origins, dirs = sim.jet_geometry()
+                log.arrows("jets", origins[0], dirs[0] * 0.5 * sim.jet_on[0][:, None])
+                log.scalar("solver/pressure_iterations", float(sim.pressure_iterations[0]))
+                log.scalar("solver/kinetic_energy", float(sim.weighted_kinetic_energy()[0]))
+
+
+CASES = {"taylor_green": _case_taylor_green, "cavity_re100": _case_cavity(100), "cavity_re400": _case_cavity(400),
+         "smoke_jet": _case_smoke_jet}
+
+
+# ----------------------------------------------------------------------------------------------
+# output
+# ----------------------------------------------------------------------------------------------
+def _print_table(results: dict) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    for case, res in results["cases"].items():
+        table = Table(title=f"{case}: {res['metric']}")
+        for col in ("config", "error", "order", "time (s/sim s)", "steps/s", "PCG it", "max |div|", "pareto"):
+            table.add_column(col)
+        marks = _pareto([(r["time"], r["error"]) for r in res["rows"]])
+        for r, m in zip(res["rows"], marks):
+            table.add_row(r["config"], f"{r['error']:.3e}", f"{r['order']:.2f}" if "order" in r else "",
+                          f"{r['time']:.3g}", f"{r['steps_per_s']:.0f}" if "steps_per_s" in r else "",
+                          f"{r.get('pressure_iterations', '')}" if "pressure_iterations" in r else "",
+                          f"{r['max_divergence']:.1e}" if "max_divergence" in r else "", "*" if m else "")
+        console.print(table)
+        if "batched" in res:
+            b = res["batched"]
+            console.print(f"smoke jet {b['config']}: one simulation {b['single_steps_per_s']:.0f} steps/s on one core; "
+                          f"batch of {b['batch']} on {b['threads']} threads: {b['aggregate_env_steps_per_s']:.0f} env-steps/s "
+                          f"in aggregate ({b['aggregate_over_single']:.2f}x)")
+            for name, f in res["features"].items():
+                console.print(f"  {name}: {f['steps_per_s']:.0f} steps/s ({f['ratio_to_default']:.2f}x the default)")
+
+
+def _plot(results: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = len(results["cases"])
+    fig, axes = plt.subplots(1, n, figsize=(5 * n, 4), squeeze=False)
+    for ax, (case, res) in zip(axes[0], results["cases"].items()):
+        pts = [(r["time"], r["error"]) for r in res["rows"]]
+        marks = _pareto(pts)
+        for (t, e), m, r in zip(pts, marks, res["rows"]):
+            ax.scatter(t, e, c="C3" if m else "C0", s=30 if m else 12)
+        front = sorted(p for p, m in zip(pts, marks) if m)
+        if front:
+            ax.plot(*zip(*front), "C3--", lw=1, label="Pareto front")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(f"run time ({res['time_unit']})")
+        ax.set_ylabel("error")
+        ax.set_title(case, fontsize=9)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    tmp = path.with_name(path.stem + ".tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)

@@ -1,0 +1,222 @@
+"""Fast solver tests: stage lists, exact linear algebra, projection invariants, jets, blow-up."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from fluidrl.log.hdf5 import read_h5
+from fluidrl.solver import (
+    BatchSolver,
+    BlowUpError,
+    Boundary,
+    ConfigError,
+    Disk,
+    FlowSpec,
+    JetSpec,
+    PressureConfig,
+    SolverConfig,
+    ViscosityConfig,
+)
+from fluidrl.solver.kernels import pressure as pk
+
+PER = Boundary(kind="periodic")
+
+
+def _flow(kind: str, obstacles=()):
+    obstacles = list(obstacles)
+    if kind == "closed":
+        return FlowSpec(obstacles=obstacles)
+    if kind == "open":
+        return FlowSpec(obstacles=obstacles, top=Boundary(kind="open"), right=Boundary(kind="open"))
+    return FlowSpec(obstacles=obstacles, left=PER, right=PER, bottom=PER, top=PER)
+
+
+def _small(n=32, **kw):
+    return SolverConfig(nx=n, ny=n, width=1.0, height=1.0, dt=0.01, **kw)
+
+
+# ----------------------------------------------------------------------------------------------
+# stage list: features are declared, not assumed
+# ----------------------------------------------------------------------------------------------
+def test_stage_list_follows_the_features():
+    smoke = FlowSpec(jets=[JetSpec()], density=True, top=Boundary(kind="open"))
+    sim = BatchSolver(SolverConfig(), smoke, 1)
+    assert sim.stages == ["advect_density", "pressure_gradient_before", "advect_velocity",
+                          "pressure_gradient_after", "jets", "project", "diagnostics"]
+    bare = BatchSolver(SolverConfig(pressure_split="plain"), FlowSpec(), 1)
+    assert bare.stages == ["advect_velocity", "project", "diagnostics"]
+    # what is not needed is not allocated either
+    assert bare._c.shape == (1, 1, 1)
+    assert bare._u_hat.shape == (1, 1, 1)  # semi-Lagrangian: no MacCormack buffers
+    assert not hasattr(bare, "_u_tilde") and not hasattr(bare, "_visc")
+    viscous = BatchSolver(_small(viscosity=ViscosityConfig(nu=1e-3)), FlowSpec(), 1)
+    assert "viscosity" in viscous.stages
+    mic = BatchSolver(_small(pressure=PressureConfig(method="mic0pcg")), FlowSpec(), 1)
+    assert mic._lvl_x.shape == (1, 1, 1, 1) and mic._prec.shape == (1, 34, 34)
+
+
+def test_inflow_jet_needs_an_open_side():
+    with pytest.raises(ConfigError, match="open side"):
+        BatchSolver(SolverConfig(), FlowSpec(jets=[JetSpec(model="inflow")]), 1)
+
+
+def test_bad_config_values_name_the_key():
+    with pytest.raises(ConfigError, match=r"solver\.dt must be > 0 s"):
+        SolverConfig(dt=-1.0)
+    with pytest.raises(ConfigError, match=r"solver\.height"):
+        SolverConfig(height=2.0)
+    with pytest.raises(ConfigError, match=r"scene\.jets\[0\]\.side"):
+        FlowSpec(jets=[JetSpec(side="diagonal")]).validate()
+
+
+# ----------------------------------------------------------------------------------------------
+# exact linear algebra
+# ----------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("method", ["mgpcg", "mic0pcg"])
+@pytest.mark.parametrize("kind", ["closed", "open", "periodic"])
+def test_pcg_recovers_a_known_solution(method, kind):
+    """b = L q_true for a random q_true (mean-free where L is singular); PCG must return q_true."""
+    sim = BatchSolver(_small(24, pressure=PressureConfig(method=method, tol=1e-13, max_iter=2000)),
+                      _flow(kind, [Disk(0.5, 0.45, 0.2)]), 1)
+    n = sim.nx
+    rng = np.random.default_rng(3)
+    q_true = np.zeros((n + 2, n + 2))
+    active = sim._dinv[0] > 0
+    q_true[active] = rng.standard_normal(active.sum())
+    if sim._singular:
+        q_true[active] -= q_true[active].mean()
+    pk.wrap_cell_ghosts(q_true, sim.periodic_x, sim.periodic_y, n, n)
+    b = np.zeros_like(q_true)
+    pk._laplacian_dot(q_true, b, sim._wx[0], sim._wy[0], n, n)
+    b[~active] = 0.0
+    q = np.zeros_like(q_true)
+    work = [np.zeros_like(q_true) for _ in range(4)]
+    its, res = pk.pcg_solve(q, b.copy(), *work, sim._wx[0], sim._wy[0], sim._dinv[0], sim._method, 1e-13, 2000,
+                            sim._singular, sim._n_active[0], float(b.sum()), sim._lvl_b[0], sim._lvl_x[0],
+                            sim._lvl_t[0], sim._lvl_wx[0], sim._lvl_wy[0], sim._lvl_dinv[0], sim._lnx, sim._lny,
+                            sim._coarse_inv[0], 0.8, 3, sim._prec[0], sim.periodic_x, sim.periodic_y)
+    assert res <= 1e-13
+    err = np.abs(q[active] - (q[active].mean() if sim._singular else 0.0) - q_true[active]).max()
+    assert err <= 1e-8 * np.abs(q_true).max(), (its, err)
+
+
+def test_multigrid_preconditioner_is_symmetric():
+    """CG needs <M r1, r2> = <r1, M r2> (symmetric V-cycle: same Jacobi sweeps before and after)."""
+    sim = BatchSolver(_small(32, pressure=PressureConfig(mg_precision="float64")), _flow("open", [Disk(0.5, 0.5, 0.2)]), 1)
+    rng = np.random.default_rng(0)
+    shape = sim._q[0].shape
+    r1, r2 = (np.pad(rng.standard_normal((32, 32)), 1) * (sim._dinv[0] > 0) for _ in range(2))
+    z1, z2 = np.zeros(shape), np.zeros(shape)
+    args = (sim._lvl_b[0], sim._lvl_x[0], sim._lvl_t[0], sim._lvl_wx[0], sim._lvl_wy[0], sim._lvl_dinv[0],
+            sim._lnx, sim._lny, sim._coarse_inv[0], 0.8, 3, False, False, False, 1.0)
+    pk._apply_mg(r1, z1, *args)
+    pk._apply_mg(r2, z2, *args)
+    a, b = float(np.sum(z1 * r2)), float(np.sum(r1 * z2))
+    assert abs(a - b) <= 1e-12 * max(abs(a), 1.0)
+    assert float(np.sum(z1 * r1)) > 0.0  # positive definite on this vector
+
+
+# ----------------------------------------------------------------------------------------------
+# validation case 2: projection with solids
+# ----------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("method", ["mgpcg", "mic0pcg"])
+@pytest.mark.parametrize("kind", ["closed", "open", "periodic"])
+def test_projection_removes_divergence_and_energy(method, kind):
+    """validation.md case 2: a random divergent field around a cut-cell disk. Bounds:
+    max |div u| <= 10 tol max |div u*| (tol 1e-8), a second projection changes u by <= 1e-10
+    relative (for that, the first must converge further: tol 1e-12), energy never increases."""
+    for tol, check in ((1e-8, "divergence"), (1e-12, "idempotent")):
+        sim = BatchSolver(_small(48, pressure=PressureConfig(method=method, tol=tol, max_iter=3000)),
+                          _flow(kind, [Disk(0.5, 0.45, 0.2)]), 2)
+        rng = np.random.default_rng(7)
+        sim.set_velocity(lambda x, y: rng.standard_normal((2,) + x.shape), lambda x, y: rng.standard_normal((2,) + x.shape))
+        div0 = np.abs(sim.divergence()).max()
+        ke0 = sim.weighted_kinetic_energy()
+        sim.project()
+        assert np.all(sim.pressure_residual <= tol)
+        assert np.all(sim.weighted_kinetic_energy() <= ke0)
+        if check == "divergence":
+            assert np.abs(sim.divergence()).max() <= 10 * tol * div0
+        else:
+            u1, v1 = sim.u.copy(), sim.v.copy()
+            sim.project()
+            change = max(np.abs(sim.u - u1).max(), np.abs(sim.v - v1).max())
+            assert change <= 1e-10 * max(np.abs(u1).max(), np.abs(v1).max())
+
+
+# ----------------------------------------------------------------------------------------------
+# jets, batches, blow-up
+# ----------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("model", ["force", "inflow"])
+def test_floor_jet_blows_up_and_tilts_counter_clockwise(model):
+    cfg = SolverConfig(nx=80, ny=48, width=5.0, height=3.0, dt=0.02)
+    sim = BatchSolver(cfg, FlowSpec(top=Boundary(kind="open"), jets=[JetSpec(model=model, speed=4.0)], density=True), 2)
+    sim.jet_position[:] = 2.5
+    sim.jet_on[:] = 1.0
+    sim.jet_tilt[0, 0] = 0.0
+    sim.jet_tilt[1, 0] = np.deg2rad(40.0)   # counter-clockwise from +y: leans towards -x
+    sim.step(15)
+    vel = sim.cell_velocity()
+    core = slice(38, 42)                                      # the spout: x in [2.38, 2.62] m
+    assert vel[0, 2:8, core, 1].mean() > 0.5 * 4.0            # straight jet: strong upward flow
+    assert abs(vel[0, 2:8, core, 0].mean()) < 0.05 * vel[0, 2:8, core, 1].mean()
+    # tilted jet pushes fluid towards -x: at least a fifth of U sin(tilt) on average near the spout
+    assert vel[1, 0:6, 34:46, 0].mean() < -0.2 * 4.0 * np.sin(np.deg2rad(40.0))
+    assert sim.density[0, 2:6, 38:42].mean() > 0.5            # smoke is emitted at the spout
+    assert np.all(sim.injected_energy > 0.0)
+
+
+def test_batch_members_are_independent_and_parallel_matches_serial():
+    flow = FlowSpec(top=Boundary(kind="open"), jets=[JetSpec()], density=True)
+    cfg = SolverConfig(nx=64, ny=32, width=4.0, height=2.0, dt=0.02)
+    single = BatchSolver(cfg, flow, 1)
+    batch = BatchSolver(cfg, flow, 3)
+    serial = BatchSolver(dataclasses.replace(cfg, threads=1), flow, 3)
+    for sim in (single, batch, serial):
+        sim.jet_on[:] = 1.0
+        sim.jet_position[:, 0] = 1.5
+    batch.jet_position[1, 0] = 2.5
+    serial.jet_position[1, 0] = 2.5
+    for _ in range(10):
+        for sim in (single, batch, serial):
+            sim.step(1)
+    assert batch._parallel and not serial._parallel
+    np.testing.assert_array_equal(batch.u, serial.u)
+    np.testing.assert_array_equal(batch.u[0], single.u[0])
+    np.testing.assert_array_equal(batch.u[2], single.u[0])
+    assert np.abs(batch.u[1] - batch.u[0]).max() > 0.1
+
+
+def test_blow_up_is_reported_with_step_scene_and_dump(tmp_path):
+    cfg = SolverConfig(nx=32, ny=32, width=1.0, height=1.0, dt=0.01,
+                       blowup=dataclasses.replace(SolverConfig().blowup, max_kinetic_energy=10.0, dump_dir=str(tmp_path)))
+    sim = BatchSolver(cfg, FlowSpec(name="blowtest"), 1)
+    sim.step(2)
+    sim.set_velocity(lambda x, y: 100.0 * np.sin(np.pi * y), lambda x, y: 0.0 * x)
+    with pytest.raises(BlowUpError, match=r"blow-up in scene 'blowtest' at step 3") as info:
+        sim.step(5)
+    assert info.value.step == 3 and info.value.dump_path.exists()
+    arrays, attrs = read_h5(info.value.dump_path)
+    assert arrays["u_face"].shape == sim._u.shape and attrs["step"] == 3
+
+    sim.set_velocity(lambda x, y: np.full_like(x, np.nan), lambda x, y: 0.0 * x)
+    with pytest.raises(BlowUpError, match="non-finite"):
+        sim.step(1)
+
+
+def test_seeded_runs_are_identical():
+    flow = FlowSpec(top=Boundary(kind="open"), jets=[JetSpec()], density=True)
+    cfg = SolverConfig(nx=64, ny=32, width=4.0, height=2.0, dt=0.02, advection="maccormack")
+    runs = []
+    for _ in range(2):
+        sim = BatchSolver(cfg, flow, 1)
+        rng = np.random.default_rng(11)
+        for _ in range(20):
+            sim.jet_on[:] = 1.0
+            sim.jet_position[:, 0] = rng.uniform(1.0, 3.0)
+            sim.step(1)
+        runs.append(sim.u.copy())
+    np.testing.assert_array_equal(runs[0], runs[1])
