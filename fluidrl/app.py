@@ -19,6 +19,7 @@ line naming the key.
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -151,6 +152,9 @@ def run_bench(cfg: DictConfig, output_dir: str | Path) -> dict:
         The benchmark's summary, as returned by ``fluidrl.bench.solver_bench.run``.
     """
     bench, solver = bench_job(cfg)
+    if solver.blowup.dump_dir == ".":
+        # a relative dump directory means the run's own directory, not the caller's cwd
+        solver = dataclasses.replace(solver, blowup=dataclasses.replace(solver.blowup, dump_dir=str(output_dir)))
     # Imported here so that checking a config (and `fluidrl --help`) does not load numba kernels.
     from fluidrl.bench.solver_bench import run
 

@@ -2,20 +2,15 @@
 
 from __future__ import annotations
 
-import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from conftest import installed_executable
 
 
 def _fluidrl() -> str:
-    beside = Path(sys.executable).parent / "fluidrl"  # the venv running the tests
-    found = str(beside) if beside.exists() else shutil.which("fluidrl")
-    if found is None:
-        pytest.fail("the fluidrl console script is not installed: pip install the package first")
-    return found
+    return installed_executable("fluidrl")
 
 
 def run(*args: str, cwd: Path) -> subprocess.CompletedProcess:

@@ -2,25 +2,20 @@
 
 from __future__ import annotations
 
-import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import installed_executable
 
 from fluidrl.log.hdf5 import read_h5, write_h5
 from fluidrl.log.rerun_log import RerunLogger
 
 
 def _rerun_cli() -> str:
-    """The `rerun` executable shipped by rerun-sdk: beside this Python first, then on PATH."""
-    beside = Path(sys.executable).parent / "rerun"
-    found = str(beside) if beside.exists() else shutil.which("rerun")
-    if found is None:
-        pytest.fail("the rerun CLI (from rerun-sdk) is not installed beside this Python nor on PATH")
-    return found
+    """The `rerun` executable shipped by rerun-sdk."""
+    return installed_executable("rerun")
 
 
 def test_rerun_recording_verifies(tmp_path: Path) -> None:

@@ -132,7 +132,8 @@ def test_projection_removes_divergence_and_energy(method, kind):
         sim = BatchSolver(_small(48, pressure=PressureConfig(method=method, tol=tol, max_iter=3000)),
                           _flow(kind, [Disk(0.5, 0.45, 0.2)]), 2)
         rng = np.random.default_rng(7)
-        sim.set_velocity(lambda x, y: rng.standard_normal((2,) + x.shape), lambda x, y: rng.standard_normal((2,) + x.shape))
+        sim.set_velocity(lambda x, y, rng=rng: rng.standard_normal((2, *x.shape)),
+                         lambda x, y, rng=rng: rng.standard_normal((2, *x.shape)))
         div0 = np.abs(sim.divergence()).max()
         ke0 = sim.weighted_kinetic_energy()
         sim.project()

@@ -4,6 +4,7 @@ bounds name. Each test cites its reference; bounds come from the method's known 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 
 import numpy as np
@@ -44,10 +45,10 @@ def test_advection_semi_lagrangian_is_first_order_and_bounded():
     ns = (32, 64, 128, 256, 512)
     runs = [cases.advection_rotation(n, "semi_lagrangian") for n in ns]
     errors = [r["l1"] for r in runs]
-    local = [math.log2(a / b) for a, b in zip(errors, errors[1:])]
+    local = [math.log2(a / b) for a, b in itertools.pairwise(errors)]
     print(f"semi-Lagrangian L1 {errors}, local orders {local}")
     assert all(r["max_value"] <= r["max_initial"] + 1e-12 for r in runs)
-    assert all(b > a for a, b in zip(local, local[1:]))          # approaching its order from below
+    assert all(b > a for a, b in itertools.pairwise(local))          # approaching its order from below
     assert local[-1] >= 0.85 * 1.0
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fluidrl.solver import BatchSolver, Boundary, FlowSpec, JetSpec, SolverConfig, ViscosityConfig
+from fluidrl.solver import BatchSolver, Boundary, FlowSpec, JetSpec, SolverConfig
 from fluidrl.solver.solver import advect_passive
 
 REFERENCE_DIR = Path(__file__).resolve().parents[2].parent / "shared" / "reference"
@@ -50,14 +50,14 @@ def advection_rotation(n: int, scheme: str, clamp: bool = True, cfl: float = 0.5
     """
     dx = 1.0 / n
     omega = 2.0 * math.pi
-    xu, yu = np.meshgrid(np.arange(n + 1) * dx, (np.arange(n) + 0.5) * dx)
-    xv, yv = np.meshgrid((np.arange(n) + 0.5) * dx, np.arange(n + 1) * dx)
+    _xu, yu = np.meshgrid(np.arange(n + 1) * dx, (np.arange(n) + 0.5) * dx)
+    xv, _yv = np.meshgrid((np.arange(n) + 0.5) * dx, np.arange(n + 1) * dx)
     u = -omega * (yu - 0.5)
     v = omega * (xv - 0.5)
     xc, yc = np.meshgrid((np.arange(n) + 0.5) * dx, (np.arange(n) + 0.5) * dx)
     f0 = np.exp(-((xc - 0.5) ** 2 + (yc - 0.75) ** 2) / (2.0 * sigma**2))
     speed = omega * 0.5 * math.sqrt(2.0)
-    steps = int(math.ceil(1.0 / (cfl * dx / speed)))
+    steps = math.ceil(1.0 / (cfl * dx / speed))
     t0 = time.perf_counter()
     f = advect_passive(f0, u, v, 1.0 / steps, dx, steps, scheme, clamp)
     seconds = time.perf_counter() - t0
@@ -76,7 +76,7 @@ def taylor_green(base: SolverConfig, n: int, nu: float = 0.01, t_end: float = 2.
     """
     length = 2.0 * math.pi
     dx = length / n
-    steps = int(math.ceil(t_end / (cfl * dx)))
+    steps = math.ceil(t_end / (cfl * dx))
     cfg = _replace(base, nx=n, ny=n, width=length, height=length, dt=t_end / steps,
                    viscosity=dataclasses.replace(base.viscosity, nu=nu))
     per = Boundary(kind="periodic")
@@ -132,7 +132,7 @@ def lid_driven_cavity(base: SolverConfig, n: int, re: int, cfl: float = 1.0, t_m
     flow = FlowSpec(left=wall, right=wall, bottom=wall, top=Boundary(kind="wall", slip=False, wall_speed=1.0),
                     name=f"cavity_re{re}")
     sim = BatchSolver(cfg, flow, 1)
-    chunk = max(1, int(round(1.0 / cfg.dt)))
+    chunk = max(1, round(1.0 / cfg.dt))
     sim.step(1)
     prev = sim.u.copy()
     t0 = time.perf_counter()

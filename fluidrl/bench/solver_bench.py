@@ -9,6 +9,7 @@ windows of ``window_steps`` steps; the median window is reported. Speed lives he
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import json
 import os
 import platform
@@ -62,7 +63,7 @@ def time_steps(sim: BatchSolver, bench: BenchConfig, phase=None) -> dict:
 def smoke_jet_error(cfg: SolverConfig, reference: np.ndarray, t_end: float) -> float:
     """Relative L2 difference of the cell velocity at t_end against the reference run."""
     sim = BatchSolver(cfg, cases.smoke_jet_flow(), 1)
-    cases.run_smoke_jet(sim, int(round(t_end / cfg.dt)))
+    cases.run_smoke_jet(sim, round(t_end / cfg.dt))
     vel = sim.cell_velocity()[0]
     return float(np.linalg.norm(vel - reference) / np.linalg.norm(reference))
 
@@ -126,7 +127,7 @@ def _orders(rows, key):
         by.setdefault(r[key], []).append(r)
     for group in by.values():
         group.sort(key=lambda r: r["n"])
-        for a, b in zip(group, group[1:]):
+        for a, b in itertools.pairwise(group):
             b["order"] = float(np.log2(a["error"] / b["error"]))
 
 
@@ -156,7 +157,7 @@ def _case_smoke_jet(bench, solver, out, full):
     ref_cfg = _variant(solver, advection="maccormack", dt=solver.dt / 4, pressure={"tol": 1e-10, "method": "mgpcg"},
                        precision="float64")
     ref = BatchSolver(ref_cfg, cases.smoke_jet_flow(), 1)
-    cases.run_smoke_jet(ref, int(round(t_end / ref_cfg.dt)))
+    cases.run_smoke_jet(ref, round(t_end / ref_cfg.dt))
     reference = ref.cell_velocity()[0]
     grid = []
     advs = ("semi_lagrangian", "maccormack")

@@ -36,22 +36,33 @@ def _kernel_cache_dir() -> str:
     return str(Path(base) / f"numba-{digest.hexdigest()[:16]}")
 
 
-import numba  # noqa: E402
+import numba
 
 if not os.environ.get("NUMBA_CACHE_DIR"):
     numba.config.CACHE_DIR = _kernel_cache_dir()
 
-from fluidrl.solver.config import (  # noqa: E402
+from fluidrl.solver.config import (
     BlowupConfig,
     ConfigError,
     PressureConfig,
     SolverConfig,
     ViscosityConfig,
 )
-from fluidrl.solver.solver import BatchSolver, BlowUpError, advective_dt  # noqa: E402
-from fluidrl.solver.spec import Boundary, Box, Disk, FlowSpec, JetSpec  # noqa: E402
+from fluidrl.solver.solver import BatchSolver, BlowUpError, advective_dt
+from fluidrl.solver.spec import Boundary, Box, Disk, FlowSpec, JetSpec
 
 __all__ = [
-    "BatchSolver", "BlowUpError", "advective_dt", "BlowupConfig", "ConfigError", "PressureConfig",
-    "SolverConfig", "ViscosityConfig", "Boundary", "Box", "Disk", "FlowSpec", "JetSpec",
+    "BatchSolver",
+    "BlowUpError",
+    "BlowupConfig",
+    "Boundary",
+    "Box",
+    "ConfigError",
+    "Disk",
+    "FlowSpec",
+    "JetSpec",
+    "PressureConfig",
+    "SolverConfig",
+    "ViscosityConfig",
+    "advective_dt",
 ]

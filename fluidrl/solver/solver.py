@@ -9,7 +9,6 @@ variational pressure projection with face weights. Which stages run is decided o
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numba

@@ -108,9 +108,8 @@ class FlowSpec:
         for k, jet in enumerate(self.jets):
             jet.validate(f"scene.jets[{k}]")
             _check(getattr(self, jet.side).kind == "wall", f"scene.jets[{k}].side", "a wall side", jet.side)
-        if any(j.model == "inflow" for j in self.jets):
-            if not any(getattr(self, s).kind == "open" for s in SIDES):
-                raise ConfigError(
+        if any(j.model == "inflow" for j in self.jets) and not self.has_open_side:
+            raise ConfigError(
                     "scene.jets: an inflow jet needs at least one open side (a closed box fed by inflow has no "
                     "divergence-free solution); set scene.<side>.kind=open or use jet model 'force'"
                 )

@@ -17,7 +17,7 @@ from fluidrl.solver.kernels import FASTMATH
 def _wrap_or_clamp(x, length, periodic):
     # NaN must not become an index: `not (x >= 0)` is true for NaN.
     if periodic:
-        if not (x == x):
+        if math.isnan(x):
             return 0.0
         return x - length * math.floor(x / length)
     if not (x >= 0.0):

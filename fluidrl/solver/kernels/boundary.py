@@ -12,7 +12,7 @@ v row (left/right) or the u column (bottom/top) of the tangential component.
 
 from numba import njit
 
-from fluidrl.solver.kernels import BOUNDARY_OPEN, BOUNDARY_PERIODIC, BOUNDARY_WALL, FASTMATH
+from fluidrl.solver.kernels import BOUNDARY_PERIODIC, BOUNDARY_WALL, FASTMATH
 
 
 @njit(fastmath=FASTMATH)
@@ -61,15 +61,15 @@ def fill_velocity_ghosts(u_face, v_face, us_u, us_v, kinds, tang, tmask, nx, ny)
                 v_face[j, nx + 1] = v_face[j, nx]
     # 3. y-direction ghosts across all columns, ghost columns included (fills the corners)
     if kinds[2] == BOUNDARY_PERIODIC:
-        for i in range(0, nx + 2):
+        for i in range(nx + 2):
             v_face[ny + 1, i] = v_face[1, i]
             v_face[0, i] = v_face[ny, i]
             v_face[ny + 2, i] = v_face[2, i]
-        for i in range(0, nx + 3):
+        for i in range(nx + 3):
             u_face[0, i] = u_face[ny, i]
             u_face[ny + 1, i] = u_face[1, i]
     else:
-        for i in range(0, nx + 2):
+        for i in range(nx + 2):
             if kinds[2] == BOUNDARY_WALL:
                 v_face[0, i] = 2.0 * v_face[1, i] - v_face[2, i]
             else:
@@ -78,7 +78,7 @@ def fill_velocity_ghosts(u_face, v_face, us_u, us_v, kinds, tang, tmask, nx, ny)
                 v_face[ny + 2, i] = 2.0 * v_face[ny + 1, i] - v_face[ny, i]
             else:
                 v_face[ny + 2, i] = v_face[ny + 1, i]
-        for i in range(0, nx + 3):
+        for i in range(nx + 3):
             k = min(max(i, 1), nx + 1)
             if kinds[2] == BOUNDARY_WALL and tmask[2, k] > 0.0:
                 u_face[0, i] = 2.0 * tang[2, k] - u_face[1, i]
@@ -102,11 +102,11 @@ def fill_scalar_ghosts(c, kinds, nx, ny):
             c[j, 0] = c[j, 1]
             c[j, nx + 1] = c[j, nx]
     if kinds[2] == BOUNDARY_PERIODIC:
-        for i in range(0, nx + 2):
+        for i in range(nx + 2):
             c[0, i] = c[ny, i]
             c[ny + 1, i] = c[1, i]
     else:
-        for i in range(0, nx + 2):
+        for i in range(nx + 2):
             c[0, i] = c[1, i]
             c[ny + 1, i] = c[ny, i]
 

@@ -382,8 +382,8 @@ def pcg_solve(q, b, r, z, p, ap, wx, wy, dinv, method, tol, max_iter, singular, 
         for i in range(1, nx + 1):
             bn2 += b[j, i] * b[j, i]
     if bn2 <= 1e-300:
-        for j in range(0, ny + 2):
-            for i in range(0, nx + 2):
+        for j in range(ny + 2):
+            for i in range(nx + 2):
                 q[j, i] = 0.0
         return 0, 0.0
     thresh = tol * tol * bn2

@@ -17,9 +17,9 @@ from fluidrl.solver.kernels.boundary import fill_scalar_ghosts, fill_velocity_gh
 from fluidrl.solver.kernels.jets import apply_jets
 from fluidrl.solver.kernels.pressure import (
     add_pressure_gradient,
-    shift_wall_ghosts,
     divergence_rhs,
     pcg_solve,
+    shift_wall_ghosts,
     subtract_gradient,
 )
 from fluidrl.solver.kernels.viscosity import diffuse_implicit
