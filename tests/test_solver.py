@@ -221,3 +221,20 @@ def test_seeded_runs_are_identical():
             sim.step(1)
         runs.append(sim.u.copy())
     np.testing.assert_array_equal(runs[0], runs[1])
+
+
+def test_float32_fields_run_and_project():
+    """The float32 option: same scene, fields in float32 (CG vectors stay float64)."""
+    flow = FlowSpec(top=Boundary(kind="open"), jets=[JetSpec()], density=True)
+    runs = {}
+    for precision in ("float64", "float32"):
+        cfg = SolverConfig(nx=64, ny=32, width=4.0, height=2.0, dt=0.02, precision=precision)
+        sim = BatchSolver(cfg, flow, 1)
+        sim.jet_on[:] = 1.0
+        sim.step(20)
+        assert sim.u.dtype == np.dtype(precision)
+        assert np.all(sim.pressure_residual <= cfg.pressure.tol)
+        runs[precision] = sim.cell_velocity()[0]
+    # float32 round-off (~1e-7 relative) stays far below the discretisation error of the scene
+    diff = np.linalg.norm(runs["float32"] - runs["float64"]) / np.linalg.norm(runs["float64"])
+    assert diff < 1e-3

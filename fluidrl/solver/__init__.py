@@ -2,7 +2,7 @@
 
 Quick use (a lid-driven cavity of your own)::
 
-    from fluidrl.solver import BatchSolver, SolverConfig, FlowSpec, Boundary
+    from fluidrl.solver import BatchSolver, SolverConfig, FlowSpec, Boundary, ViscosityConfig
     cfg = SolverConfig(nx=64, ny=64, width=1.0, height=1.0, dt=0.005,
                        viscosity=ViscosityConfig(nu=0.01))
     flow = FlowSpec(top=Boundary(kind="wall", slip=False, wall_speed=1.0),
