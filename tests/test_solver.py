@@ -51,7 +51,7 @@ def test_stage_list_follows_the_features():
     # what is not needed is not allocated either
     assert bare._c.shape == (1, 1, 1)
     assert bare._u_hat.shape == (1, 1, 1)  # semi-Lagrangian: no MacCormack buffers
-    assert not hasattr(bare, "_u_tilde") and not hasattr(bare, "_visc")
+    assert bare._u_tilde.shape == (1, 1, 1) and bare._visc_u.shape[2:] == (1, 1)
     viscous = BatchSolver(_small(viscosity=ViscosityConfig(nu=1e-3)), FlowSpec(), 1)
     assert "viscosity" in viscous.stages
     mic = BatchSolver(_small(pressure=PressureConfig(method="mic0pcg")), FlowSpec(), 1)

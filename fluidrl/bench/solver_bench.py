@@ -182,21 +182,11 @@ def _case_smoke_jet(bench, solver, out, full):
                      "time": 1.0 / (timing["steps_per_s"] * cfg.dt), **timing})
         print(f"  {rows[-1]['config']:48s} {timing['steps_per_s']:8.1f} steps/s  it {timing['pressure_iterations']:5.1f}"
               f"  err {err:.3e}", flush=True)
-    # batched: B simulations on all cores, in aggregate, for the default configuration
-    batched = {}
-    for cfg in (solver,):
-        sim1 = BatchSolver(cfg, cases.smoke_jet_flow(), 1)
-        one = time_steps(sim1, bench)
-        simb = BatchSolver(cfg, cases.smoke_jet_flow(), bench.batch)
-        phase = np.linspace(0.0, 3.0, bench.batch, endpoint=False)
-        many = time_steps(simb, bench, phase)
-        batched = {"config": _label(cfg), "single_steps_per_s": one["steps_per_s"], "batch": bench.batch,
-                   "threads": numba.get_num_threads(),
-                   "batch_steps_per_s": many["steps_per_s"], "aggregate_env_steps_per_s": many["steps_per_s"] * bench.batch,
-                   "aggregate_over_single": many["steps_per_s"] * bench.batch / one["steps_per_s"]}
     # what skipping a feature saves (same run, default configuration)
+    # (measured before any parallel run: spin-waiting OpenMP workers would share the machine)
     skipped = {}
-    base_rate = batched["single_steps_per_s"]
+    base = time_steps(BatchSolver(solver, cases.smoke_jet_flow(), 1), bench)
+    base_rate = base["steps_per_s"]
     variants = {
         "density (smoke) off": (solver, cases.smoke_jet_flow(density=False)),
         "viscosity on (nu = 1e-3)": (_variant(solver, viscosity={"nu": 1e-3}), cases.smoke_jet_flow()),
@@ -207,6 +197,13 @@ def _case_smoke_jet(bench, solver, out, full):
         r = time_steps(sim, bench)
         skipped[name] = {"steps_per_s": r["steps_per_s"], "ratio_to_default": r["steps_per_s"] / base_rate,
                          "stages": sim.stages}
+    # batched: B simulations on all cores, in aggregate, for the default configuration
+    simb = BatchSolver(solver, cases.smoke_jet_flow(), bench.batch)
+    many = time_steps(simb, bench, np.linspace(0.0, 3.0, bench.batch, endpoint=False))
+    batched = {"config": _label(solver), "single_steps_per_s": base_rate, "batch": bench.batch,
+               "threads": numba.get_num_threads(), "batch_steps_per_s": many["steps_per_s"],
+               "aggregate_env_steps_per_s": many["steps_per_s"] * bench.batch,
+               "aggregate_over_single": many["steps_per_s"] * bench.batch / base_rate}
     if bench.record:
         _record(solver, out)
     return {"metric": f"relative L2 velocity difference at t = {t_end} s vs MacCormack, dt/4, tol 1e-10",
@@ -245,7 +242,7 @@ def _print_table(results: dict) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    console = Console()
+    console = Console(width=160)
     for case, res in results["cases"].items():
         table = Table(title=f"{case}: {res['metric']}")
         for col in ("config", "error", "order", "time (s/sim s)", "steps/s", "PCG it", "max |div|", "pareto"):

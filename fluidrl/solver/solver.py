@@ -17,6 +17,8 @@ import numpy as np
 from fluidrl.solver.config import SolverConfig
 from fluidrl.solver.grid import face_weights
 from fluidrl.solver.kernels import BOUNDARY_OPEN, BOUNDARY_PERIODIC, BOUNDARY_WALL
+from fluidrl.solver.kernels import advection as ak
+from fluidrl.solver.kernels import boundary as bk
 from fluidrl.solver.kernels import pressure as pk
 from fluidrl.solver.kernels import step as sk
 from fluidrl.solver.spec import SIDES, FlowSpec
@@ -69,6 +71,7 @@ class BatchSolver:
         self.kinds = np.array([_KIND_CODES[getattr(flow, s).kind] for s in SIDES], dtype=np.int64)
         self.periodic_x, self.periodic_y = flow.periodic_x, flow.periodic_y
         self.stages = self._stage_list()
+        self._scheme = 0 if config.advection == "semi_lagrangian" else 1
         self._allocate()
         self._build_pressure_operator()
         self._fill_ghosts()
@@ -106,10 +109,9 @@ class BatchSolver:
         ext_v = shape_v if maccormack else (B, 1, 1)
         self._u_hat, self._u_min, self._u_max = (np.zeros(ext_u, dt) for _ in range(3))
         self._v_hat, self._v_min, self._v_max = (np.zeros(ext_v, dt) for _ in range(3))
-        if self.config.pressure_split == "trapezoidal":
-            self._u_tilde = np.zeros(shape_u, dt)
-            self._v_tilde = np.zeros(shape_v, dt)
-        self._dummy = np.zeros((B, 1, 1), dt)
+        split = self.config.pressure_split == "trapezoidal"
+        self._u_tilde = np.zeros(shape_u if split else (B, 1, 1), dt)
+        self._v_tilde = np.zeros(shape_v if split else (B, 1, 1), dt)
         self._us_u = np.zeros(shape_u, dt)
         self._us_v = np.zeros(shape_v, dt)
         if self.flow.density:
@@ -118,7 +120,7 @@ class BatchSolver:
             ext_c = shape_c if maccormack else (B, 1, 1)
             self._c_hat, self._c_min, self._c_max = (np.zeros(ext_c, dt) for _ in range(3))
         else:
-            self._c = np.zeros((B, 1, 1), dt)
+            self._c, self._c_new, self._c_hat, self._c_min, self._c_max = (np.zeros((B, 1, 1), dt) for _ in range(5))
         nmax = max(nx, ny) + 3
         self._tang_base = np.zeros((4, nmax))
         self._tmask_base = np.zeros((4, nmax))
@@ -149,11 +151,12 @@ class BatchSolver:
         self._jet_emit = np.array([j.emit_density for j in jets], dtype=np.float64)
         self.injected_energy = np.zeros(B)
         # viscosity scratch
-        if "viscosity" in self.stages:
-            self._visc = [np.zeros(shape_u, dt) if k % 2 == 0 else np.zeros(shape_v, dt) for k in range(8)]
-            self._zero_u = np.zeros(shape_u[1:], dt)
-            self._zero_v = np.zeros(shape_v[1:], dt)
-            self._zero_tang = np.zeros((4, nmax), dt)
+        viscous = "viscosity" in self.stages
+        self._visc_u = np.zeros((B, 4, *shape_u[1:]) if viscous else (B, 4, 1, 1), dt)
+        self._visc_v = np.zeros((B, 4, *shape_v[1:]) if viscous else (B, 4, 1, 1), dt)
+        self._zero_u = np.zeros(shape_u[1:] if viscous else (1, 1), dt)
+        self._zero_v = np.zeros(shape_v[1:] if viscous else (1, 1), dt)
+        self._zero_tang = np.zeros((4, nmax), dt)
         # pressure
         self._q = np.zeros(shape_c)
         self._rhs, self._r, self._z, self._p, self._ap = (np.zeros(shape_c) for _ in range(5))
@@ -234,62 +237,44 @@ class BatchSolver:
                                       self._tang, self._tmask, self.nx, self.ny)
 
     def step(self, n: int = 1) -> None:
-        """Advance every simulation by n time steps of dt.
+        """Advance every simulation by n time steps of dt (one batched kernel call per step).
 
         Raises:
             BlowUpError: non-finite fields or kinetic energy above ``config.blowup.max_kinetic_energy``
                 (the state is dumped to HDF5 first).
         """
-        cfg = self.config
-        scheme = 0 if cfg.advection == "semi_lagrangian" else 1
-        nx, ny, dx, dt = self.nx, self.ny, self.dx, self.dt
+        cfg, pc, vc = self.config, self.config.pressure, self.config.viscosity
+        st = self.stages
+        kernel = self._k(sk.step_batch)
+        nxu = self.nx if self.periodic_x else self.nx + 1
+        nyv = self.ny if self.periodic_y else self.ny + 1
         for _ in range(n):
-            if "advect_density" in self.stages:
-                self._k(sk.advect_scalar_batch)(self._c, self._c_new, self._c_hat, self._c_min, self._c_max,
-                                                self._u, self._v, self.kinds, scheme, cfg.maccormack_clamp,
-                                                dt, dx, nx, ny)
-                self._c, self._c_new = self._c_new, self._c
-            split = "pressure_gradient_before" in self.stages
-            fu, fv = self._u, self._v
-            if split:
-                # the field advected is u - g/2, the advecting velocity stays the divergence-free u
-                self._pressure_gradient(self._u, self._v, self._u_tilde, self._v_tilde, -0.5)
-                fu, fv = self._u_tilde, self._v_tilde
-            self._k(sk.advect_velocity_batch)(fu, fv, self._u, self._v, self._u_new, self._v_new, self._u_hat,
-                                              self._v_hat, self._u_min, self._u_max, self._v_min, self._v_max,
-                                              self._us_u, self._us_v, self.kinds, self._tang, self._tmask,
-                                              scheme, cfg.maccormack_clamp, dt, dx, nx, ny)
+            check = (self.step_count + 1) % cfg.blowup.check_every == 0
+            kernel(self._u, self._v, self._u_new, self._v_new, self._u_tilde, self._v_tilde, self._u_hat,
+                   self._v_hat, self._u_min, self._u_max, self._v_min, self._v_max,
+                   self._c, self._c_new, self._c_hat, self._c_min, self._c_max, self._us_u, self._us_v,
+                   self._tang, self._tmask, self._tang_base, self._tmask_base, self.kinds,
+                   self._wx, self._wy, self._dinv, self._q, self._rhs, self._r, self._z, self._p, self._ap,
+                   self._lvl_b, self._lvl_x, self._lvl_t, self._lvl_wx, self._lvl_wy, self._lvl_dinv, self._lnx,
+                   self._lny, self._coarse_inv, self._prec, self._n_active,
+                   self._jet_side, self._jet_radius, self._jet_speed, self._jet_model, self._jet_depth,
+                   self._jet_tau, self._jet_emit, self.jet_position, self.jet_tilt, self.jet_on,
+                   self._visc_u, self._visc_v, self._zero_u, self._zero_v, self._zero_tang,
+                   "advect_density" in st, "pressure_gradient_before" in st, "jets" in st, "viscosity" in st,
+                   check, self._scheme, cfg.maccormack_clamp, self._method, pc.tol, pc.max_iter, self._singular,
+                   pc.mg_omega, pc.mg_sweeps, vc.nu * self.dt / self.dx**2, vc.theta, vc.tol, vc.max_iter,
+                   self.dt, self.dx, self.nx, self.ny, nxu, nyv,
+                   self.injected_energy, self.pressure_iterations, self.pressure_residual,
+                   self.viscosity_iterations, self.viscosity_residual, self.kinetic_energy, self.max_speed,
+                   self._finite)
             self._u, self._u_new = self._u_new, self._u
             self._v, self._v_new = self._v_new, self._v
-            if split:
-                self._pressure_gradient(self._u, self._v, self._dummy, self._dummy, 0.5)
-            if "jets" in self.stages:
-                self._k(sk.jets_batch)(self._u, self._v, self._c, self.flow.density, self._us_u, self._us_v,
-                                       self._tang, self._tmask, self._tang_base, self._tmask_base,
-                                       self._jet_side, self._jet_radius, self._jet_speed, self._jet_model,
-                                       self._jet_depth, self._jet_tau, self._jet_emit, self.jet_position,
-                                       self.jet_tilt, self.jet_on, self.injected_energy, dt, dx, nx, ny)
-            if "viscosity" in self.stages:
-                vc = cfg.viscosity
-                s = self._visc
-                self._k(sk.viscosity_batch)(self._u, self._v, s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7],
-                                            self._zero_u, self._zero_v, self._us_u, self._us_v, self.kinds,
-                                            self._tang, self._zero_tang, self._tmask, self._wx, self._wy,
-                                            vc.nu * dt / dx**2, vc.theta, vc.tol, vc.max_iter,
-                                            self.viscosity_iterations, self.viscosity_residual, nx, ny)
-            self._project()
+            if "advect_density" in st:
+                self._c, self._c_new = self._c_new, self._c
             self.step_count += 1
-            self.time += dt
-            if self.step_count % cfg.blowup.check_every == 0:
+            self.time += self.dt
+            if check:
                 self._check_blowup()
-
-    def _pressure_gradient(self, u, v, out_u, out_v, factor: float) -> None:
-        """out = u + factor grad q; a (B, 1, 1) out means in place."""
-        if out_u.shape[1] == 1:
-            out_u, out_v = u, v
-        self._k(sk.pressure_gradient_batch)(u, v, out_u, out_v, self._q, self._wx, self._wy, factor, factor < 0.0,
-                                            self._us_u,
-                                            self._us_v, self.kinds, self._tang, self._tmask, self.nx, self.ny)
 
     def _project(self) -> None:
         pc = self.config.pressure
@@ -311,10 +296,9 @@ class BatchSolver:
         nxu = self.nx if self.periodic_x else self.nx + 1
         nyv = self.ny if self.periodic_y else self.ny + 1
         self._k(sk.diagnostics_batch)(self._u, self._v, self._wx, self._wy, self.dx, nxu, nyv, self.nx,
-                                      self.ny, self.kinetic_energy, self.max_speed, self._finite)
+                                      self.kinetic_energy, self.max_speed, self._finite)
 
     def _check_blowup(self) -> None:
-        self.diagnostics()
         bound = self.config.blowup.max_kinetic_energy
         bad = np.flatnonzero(~self._finite | ~(self.kinetic_energy <= bound))
         if bad.size == 0:
@@ -462,22 +446,25 @@ def advect_passive(field: np.ndarray, u: np.ndarray, v: np.ndarray, dt: float, d
         The advected field, (ny, nx).
     """
     ny, nx = field.shape
-    c = np.zeros((1, ny + 2, nx + 2))
-    c[0, 1:-1, 1:-1] = field
-    uu = np.zeros((1, ny + 2, nx + 3))
-    vv = np.zeros((1, ny + 3, nx + 2))
-    uu[0, 1:-1, 1:-1] = u
-    vv[0, 1:-1, 1:-1] = v
-    code = BOUNDARY_PERIODIC if periodic else BOUNDARY_OPEN
-    kinds = np.full(4, code, dtype=np.int64)
-    zero_u, zero_v = np.zeros_like(uu), np.zeros_like(vv)
-    tang = np.zeros((1, 4, max(nx, ny) + 3))
-    sk.fill_ghosts_batch.serial(uu, vv, zero_u, zero_v, kinds, tang, tang, nx, ny)
-    mac = scheme == "maccormack"
-    c_new = np.zeros_like(c)
-    extra = [np.zeros_like(c) if mac else np.zeros((1, 1, 1)) for _ in range(3)]
+    c = np.zeros((ny + 2, nx + 2))
+    c[1:-1, 1:-1] = field
+    uu = np.zeros((ny + 2, nx + 3))
+    vv = np.zeros((ny + 3, nx + 2))
+    uu[1:-1, 1:-1] = u
+    vv[1:-1, 1:-1] = v
+    kinds = np.full(4, BOUNDARY_PERIODIC if periodic else BOUNDARY_OPEN, dtype=np.int64)
+    tang = np.zeros((4, max(nx, ny) + 3))
+    bk.fill_velocity_ghosts(uu, vv, np.zeros_like(uu), np.zeros_like(vv), kinds, tang, tang, nx, ny)
+    c_new, c_hat, c_min, c_max = (np.zeros_like(c) for _ in range(4))
+    args = (nx * dx, ny * dx, periodic, periodic)
     for _ in range(steps):
-        sk.advect_scalar_batch.serial(c, c_new, extra[0], extra[1], extra[2], uu, vv, kinds, 1 if mac else 0,
-                                      clamp, dt, dx, nx, ny)
+        bk.fill_scalar_ghosts(c, kinds, nx, ny)
+        if scheme == "maccormack":
+            ak.advect_semi_lagrangian(c, uu, vv, c_hat, c_min, c_max, 2, nx, ny, dt, dx, *args, True)
+            bk.fill_scalar_ghosts(c_hat, kinds, nx, ny)
+            ak.advect_semi_lagrangian(c_hat, uu, vv, c_new, c_min, c_max, 2, nx, ny, -dt, dx, *args, False)
+            ak.maccormack_correct(c, c_hat, c_new, c_min, c_max, c_new, nx, ny, clamp)
+        else:
+            ak.advect_semi_lagrangian(c, uu, vv, c_new, c_min, c_max, 2, nx, ny, dt, dx, *args, False)
         c, c_new = c_new, c
-    return c[0, 1:-1, 1:-1].copy()
+    return c[1:-1, 1:-1].copy()

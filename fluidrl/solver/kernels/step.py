@@ -1,9 +1,10 @@
-"""Batched stage kernels: one parallel loop over the batch of independent simulations.
+"""Batched kernels: one parallel loop over the batch of independent simulations.
 
-Each stage is one call over arrays shaped [B, ...]; inside, a simulation runs serially (a
-parallel region per solver iteration would cost more than the iteration, see the brief). Every
-kernel exists twice, compiled serial (one simulation, or one thread) and parallel over the batch;
-:func:`batch_kernel` builds both from the same Python source.
+A whole time step is one call (:func:`step_batch`) over arrays shaped [B, ...]: inside, each
+simulation runs its stages serially, so there is one parallel region per step, never one per
+solver iteration (a region costs ~100 us, more than an iteration). Every kernel exists twice,
+compiled serial (one simulation, or one thread) and parallel over the batch; :func:`batch_kernel`
+builds both from the same Python source.
 """
 
 import types
@@ -51,28 +52,23 @@ def fill_ghosts_batch(u, v, us_u, us_v, kinds, tang, tmask, nx, ny):
 
 
 @batch_kernel
-def pressure_gradient_batch(u, v, out_u, out_v, q, wx, wy, factor, shift_ghosts, us_u, us_v, kinds, tang,
-                            tmask, nx, ny):
-    """out = u + factor grad q on open faces of every simulation (out may alias u), ghosts refilled
-    (shift_ghosts: for a shifted field that is not itself a velocity, see shift_wall_ghosts)."""
-    px = kinds[0] == 2
-    py = kinds[2] == 2
-    for b in prange(u.shape[0]):
-        if out_u.shape[1] > 1:
-            out_u[b][:, :] = u[b]
-            out_v[b][:, :] = v[b]
-        add_pressure_gradient(out_u[b], out_v[b], q[b], wx[b], wy[b], factor, nx, ny, px, py)
-        fill_velocity_ghosts(out_u[b], out_v[b], us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
-        if shift_ghosts:
-            shift_wall_ghosts(out_u[b], out_v[b], q[b], wx[b], wy[b], kinds, tmask[b], factor, nx, ny)
+def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max, v_min, v_max,
+               c, c_new, c_hat, c_min, c_max, us_u, us_v, tang, tmask, tang_base, tmask_base, kinds,
+               wx, wy, dinv, q, rhs, r, z, p, ap,
+               lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv, prec, n_active,
+               jet_side, jet_radius, jet_speed, jet_model, jet_depth, jet_tau, jet_emit, jet_pos, jet_tilt,
+               jet_on, visc_u, visc_v, zero_u, zero_v, zero_tang,
+               do_density, do_split, do_jets, do_viscosity, do_diagnostics, scheme, clamp, method, tol,
+               max_iter, singular, omega, sweeps, visc_a, visc_theta, visc_tol, visc_max_iter,
+               dt, dx, nx, ny, nxu, nyv,
+               injected, p_iters, p_resid, v_iters, v_resid, kinetic, max_speed, finite):
+    """One time step of every simulation, all stages in one parallel loop over the batch.
 
-
-@batch_kernel
-def advect_velocity_batch(fu, fv, u, v, u_new, v_new, u_hat, v_hat, u_min, u_max, v_min, v_max,
-                          us_u, us_v, kinds, tang, tmask, scheme, clamp, dt, dx, nx, ny):
-    """Advect the face field (fu, fv) by the velocity (u, v) into (u_new, v_new); scheme 0
-    semi-Lagrangian, 1 MacCormack. (fu, fv) is (u, v) itself, or u minus half the last pressure
-    impulse for the trapezoidal split. Ghosts of both must be filled on entry.
+    Reads (u, v, c) and writes the new state into (u_new, v_new, c_new) (the caller swaps them).
+    Stage order: density advection (by the old velocity), velocity advection (with the
+    trapezoidal pressure split if do_split), jets, implicit viscosity, projection, diagnostics.
+    A stage whose flag is off does nothing and its arrays may be (B, 1, 1) placeholders;
+    visc_u / visc_v are (B, 4, ...) viscosity scratch shaped like u / v.
     """
     width = nx * dx
     height = ny * dx
@@ -81,72 +77,120 @@ def advect_velocity_batch(fu, fv, u, v, u_new, v_new, u_hat, v_hat, u_min, u_max
     for b in prange(u.shape[0]):
         ub = u[b]
         vb = v[b]
+        un = u_new[b]
+        vn = v_new[b]
+        # --- smoke density
+        cur_c = c[b]
+        if do_density:
+            cb = c[b]
+            cn = c_new[b]
+            fill_scalar_ghosts(cb, kinds, nx, ny)
+            if scheme == 0:
+                advect_semi_lagrangian(cb, ub, vb, cn, c_min[b], c_max[b], 2, nx, ny, dt, dx, width, height,
+                                       px, py, False)
+            else:
+                ch = c_hat[b]
+                advect_semi_lagrangian(cb, ub, vb, ch, c_min[b], c_max[b], 2, nx, ny, dt, dx, width, height,
+                                       px, py, True)
+                fill_scalar_ghosts(ch, kinds, nx, ny)
+                advect_semi_lagrangian(ch, ub, vb, cn, c_min[b], c_max[b], 2, nx, ny, -dt, dx, width, height,
+                                       px, py, False)
+                maccormack_correct(cb, ch, cn, c_min[b], c_max[b], cn, nx, ny, clamp)
+            cur_c = cn
+        # --- velocity: under the trapezoidal split the advected field is u - g/2, while the
+        # advecting velocity stays the divergence-free u
+        fu = ub
+        fv = vb
+        if do_split:
+            fu = u_tilde[b]
+            fv = v_tilde[b]
+            fu[:, :] = ub
+            fv[:, :] = vb
+            add_pressure_gradient(fu, fv, q[b], wx[b], wy[b], -0.5, nx, ny, px, py)
+            fill_velocity_ghosts(fu, fv, us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
+            shift_wall_ghosts(fu, fv, q[b], wx[b], wy[b], kinds, tmask[b], -0.5, nx, ny)
         if scheme == 0:
-            advect_semi_lagrangian(fu[b], ub, vb, u_new[b], u_min[b], u_max[b], 0, nx + 1, ny,
-                                   dt, dx, width, height, px, py, False)
-            advect_semi_lagrangian(fv[b], ub, vb, v_new[b], v_min[b], v_max[b], 1, nx, ny + 1,
-                                   dt, dx, width, height, px, py, False)
+            advect_semi_lagrangian(fu, ub, vb, un, u_min[b], u_max[b], 0, nx + 1, ny, dt, dx, width, height,
+                                   px, py, False)
+            advect_semi_lagrangian(fv, ub, vb, vn, v_min[b], v_max[b], 1, nx, ny + 1, dt, dx, width, height,
+                                   px, py, False)
         else:
             uh = u_hat[b]
             vh = v_hat[b]
-            advect_semi_lagrangian(fu[b], ub, vb, uh, u_min[b], u_max[b], 0, nx + 1, ny,
-                                   dt, dx, width, height, px, py, True)
-            advect_semi_lagrangian(fv[b], ub, vb, vh, v_min[b], v_max[b], 1, nx, ny + 1,
-                                   dt, dx, width, height, px, py, True)
+            advect_semi_lagrangian(fu, ub, vb, uh, u_min[b], u_max[b], 0, nx + 1, ny, dt, dx, width, height,
+                                   px, py, True)
+            advect_semi_lagrangian(fv, ub, vb, vh, v_min[b], v_max[b], 1, nx, ny + 1, dt, dx, width, height,
+                                   px, py, True)
             fill_velocity_ghosts(uh, vh, us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
-            advect_semi_lagrangian(uh, ub, vb, u_new[b], u_min[b], u_max[b], 0, nx + 1, ny,
-                                   -dt, dx, width, height, px, py, False)
-            advect_semi_lagrangian(vh, ub, vb, v_new[b], v_min[b], v_max[b], 1, nx, ny + 1,
-                                   -dt, dx, width, height, px, py, False)
-            maccormack_correct(fu[b], uh, u_new[b], u_min[b], u_max[b], u_new[b], nx + 1, ny, clamp)
-            maccormack_correct(fv[b], vh, v_new[b], v_min[b], v_max[b], v_new[b], nx, ny + 1, clamp)
+            advect_semi_lagrangian(uh, ub, vb, un, u_min[b], u_max[b], 0, nx + 1, ny, -dt, dx, width, height,
+                                   px, py, False)
+            advect_semi_lagrangian(vh, ub, vb, vn, v_min[b], v_max[b], 1, nx, ny + 1, -dt, dx, width, height,
+                                   px, py, False)
+            maccormack_correct(fu, uh, un, u_min[b], u_max[b], un, nx + 1, ny, clamp)
+            maccormack_correct(fv, vh, vn, v_min[b], v_max[b], vn, nx, ny + 1, clamp)
+        if do_split:
+            add_pressure_gradient(un, vn, q[b], wx[b], wy[b], 0.5, nx, ny, px, py)
+        # --- jets
+        if do_jets:
+            injected[b] = apply_jets(un, vn, cur_c, do_density, us_u[b], us_v[b], tang[b], tmask[b],
+                                     tang_base, tmask_base, jet_side, jet_radius, jet_speed, jet_model,
+                                     jet_depth, jet_tau, jet_emit, jet_pos[b], jet_tilt[b], jet_on[b],
+                                     dt, dx, nx, ny)
+        # --- implicit viscosity
+        if do_viscosity:
+            fill_velocity_ghosts(un, vn, us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
+            su = visc_u[b]
+            sv = visc_v[b]
+            it, res = diffuse_implicit(un, vn, su[0], sv[0], su[1], sv[1], su[2], sv[2], su[3], sv[3],
+                                       zero_u, zero_v, kinds, tang[b], zero_tang, tmask[b], wx[b], wy[b],
+                                       visc_a, visc_theta, visc_tol, visc_max_iter, nx, ny)
+            v_iters[b] = it
+            v_resid[b] = res
+        # --- projection
+        bsum, _ = divergence_rhs(un, vn, us_u[b], us_v[b], wx[b], wy[b], rhs[b], nx, ny)
+        it, res = pcg_solve(q[b], rhs[b], r[b], z[b], p[b], ap[b], wx[b], wy[b], dinv[b], method, tol,
+                            max_iter, singular, n_active[b], bsum, lvl_b[b], lvl_x[b], lvl_t[b], lvl_wx[b],
+                            lvl_wy[b], lvl_dinv[b], lnx, lny, coarse_inv[b], omega, sweeps, prec[b], px, py)
+        p_iters[b] = it
+        p_resid[b] = res
+        subtract_gradient(un, vn, q[b], us_u[b], us_v[b], wx[b], wy[b], nx, ny, px, py)
+        fill_velocity_ghosts(un, vn, us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
+        # --- diagnostics
+        if do_diagnostics:
+            ke, vmax = kinetic_energy(un, vn, wx[b], wy[b], dx, nxu, nyv, nx)
+            kinetic[b] = ke
+            max_speed[b] = vmax
+            finite[b] = np.isfinite(ke)
+
+
+@njit(fastmath=FASTMATH)
+def kinetic_energy(ub, vb, wxb, wyb, dx, nxu, nyv, nx):
+    """(kinetic energy in the face-weight norm, J/m at unit density; max face speed) of one
+    simulation; nxu / nyv count the distinct u columns / v rows (nx on a periodic axis, else nx + 1)."""
+    ke = 0.0
+    vmax = 0.0
+    ny = ub.shape[0] - 2
+    for j in range(1, ny + 1):
+        for i in range(1, nxu + 1):
+            val = ub[j, i]
+            ke += wxb[j, i] * val * val
+            vmax = max(vmax, abs(val))
+    for j in range(1, nyv + 1):
+        for i in range(1, nx + 1):
+            val = vb[j, i]
+            ke += wyb[j, i] * val * val
+            vmax = max(vmax, abs(val))
+    return 0.5 * ke * dx * dx, vmax
 
 
 @batch_kernel
-def advect_scalar_batch(c, c_new, c_hat, c_min, c_max, u, v, kinds, scheme, clamp, dt, dx, nx, ny):
-    """Advect a cell-centred scalar (smoke density) by (u, v) into c_new."""
-    width = nx * dx
-    height = ny * dx
-    px = kinds[0] == 2
-    py = kinds[2] == 2
-    for b in prange(c.shape[0]):
-        cb = c[b]
-        fill_scalar_ghosts(cb, kinds, nx, ny)
-        if scheme == 0:
-            advect_semi_lagrangian(cb, u[b], v[b], c_new[b], c_min[b], c_max[b], 2, nx, ny,
-                                   dt, dx, width, height, px, py, False)
-        else:
-            ch = c_hat[b]
-            advect_semi_lagrangian(cb, u[b], v[b], ch, c_min[b], c_max[b], 2, nx, ny,
-                                   dt, dx, width, height, px, py, True)
-            fill_scalar_ghosts(ch, kinds, nx, ny)
-            advect_semi_lagrangian(ch, u[b], v[b], c_new[b], c_min[b], c_max[b], 2, nx, ny,
-                                   -dt, dx, width, height, px, py, False)
-            maccormack_correct(cb, ch, c_new[b], c_min[b], c_max[b], c_new[b], nx, ny, clamp)
-
-
-@batch_kernel
-def jets_batch(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_base, side, radius,
-               speed, model, depth, tau, emit, pos, tilt, on, injected, dt, dx, nx, ny):
-    """Apply every simulation's jets; injected[b] receives the kinetic energy they added."""
+def diagnostics_batch(u, v, wx, wy, dx, nxu, nyv, nx, kinetic, max_speed, finite):
+    """Kinetic energy, max face speed and the all-finite flag of every simulation."""
     for b in prange(u.shape[0]):
-        injected[b] = apply_jets(u[b], v[b], c[b], has_density, us_u[b], us_v[b], tang[b], tmask[b],
-                                 tang_base, tmask_base, side, radius, speed, model, depth, tau,
-                                 emit, pos[b], tilt[b], on[b], dt, dx, nx, ny)
-
-
-@batch_kernel
-def viscosity_batch(u, v, s1u, s1v, s2u, s2v, s3u, s3v, s4u, s4v, zero_u, zero_v, us_u, us_v,
-                    kinds, tang, zero_tang, tmask, wx, wy, a, theta, tol, max_iter, iters, resid,
-                    nx, ny):
-    """Implicit viscosity for every simulation (ghosts are refilled first)."""
-    for b in prange(u.shape[0]):
-        fill_velocity_ghosts(u[b], v[b], us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
-        it, res = diffuse_implicit(u[b], v[b], s1u[b], s1v[b], s2u[b], s2v[b], s3u[b], s3v[b],
-                                   s4u[b], s4v[b], zero_u, zero_v, kinds, tang[b], zero_tang,
-                                   tmask[b], wx[b], wy[b], a, theta, tol, max_iter, nx, ny)
-        iters[b] = it
-        resid[b] = res
+        ke, vmax = kinetic_energy(u[b], v[b], wx[b], wy[b], dx, nxu, nyv, nx)
+        kinetic[b] = ke
+        max_speed[b] = vmax
+        finite[b] = np.isfinite(ke)
 
 
 @batch_kernel
@@ -166,39 +210,3 @@ def project_batch(u, v, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, t
         resid[b] = res
         subtract_gradient(u[b], v[b], q[b], us_u[b], us_v[b], wx[b], wy[b], nx, ny, px, py)
         fill_velocity_ghosts(u[b], v[b], us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
-
-
-@batch_kernel
-def diagnostics_batch(u, v, wx, wy, dx, nxu, nyv, nx, ny, kinetic, max_speed, finite):
-    """Kinetic energy (face-weight norm, J/m at unit density), max face speed, all-finite flag.
-
-    nxu / nyv: the number of distinct u columns / v rows (nx on a periodic axis, else nx + 1).
-    """
-    area = dx * dx
-    for b in prange(u.shape[0]):
-        ub = u[b]
-        vb = v[b]
-        wxb = wx[b]
-        wyb = wy[b]
-        ke = 0.0
-        vmax = 0.0
-        for j in range(1, ny + 1):
-            for i in range(1, nxu + 1):
-                val = ub[j, i]
-                ke += wxb[j, i] * val * val
-                vmax = max(vmax, abs(val))
-        for j in range(1, nyv + 1):
-            for i in range(1, nx + 1):
-                val = vb[j, i]
-                ke += wyb[j, i] * val * val
-                vmax = max(vmax, abs(val))
-        kinetic[b] = 0.5 * ke * area
-        max_speed[b] = vmax
-        finite[b] = np.isfinite(ke)
-
-
-@batch_kernel
-def swap_in_batch(dst, src):
-    """dst[...] = src[...] (used where a buffer swap would break aliasing)."""
-    for b in prange(dst.shape[0]):
-        dst[b][:, :] = src[b]
