@@ -251,7 +251,7 @@ def _print_table(results: dict) -> None:
         for r, m in zip(res["rows"], marks):
             table.add_row(r["config"], f"{r['error']:.3e}", f"{r['order']:.2f}" if "order" in r else "",
                           f"{r['time']:.3g}", f"{r['steps_per_s']:.0f}" if "steps_per_s" in r else "",
-                          f"{r.get('pressure_iterations', '')}" if "pressure_iterations" in r else "",
+                          f"{r['pressure_iterations']:.1f}" if "pressure_iterations" in r else "",
                           f"{r['max_divergence']:.1e}" if "max_divergence" in r else "", "*" if m else "")
         console.print(table)
         if "batched" in res:
