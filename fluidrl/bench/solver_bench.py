@@ -226,7 +226,10 @@ def _record(solver: SolverConfig, out: Path) -> None:
                 log.field("vorticity", sim.vorticity()[0], cmap="RdBu_r")
                 log.field("density", sim.density[0], cmap="gray", vmin=0.0, vmax=1.0)
                 origins, dirs = sim.jet_geometry()
-                log.arrows("jets", origins[0], dirs[0] * 0.5 * sim.jet_on[0][:, None])
+                # drawn over the speed image, so in its pixel frame (row 0 at the top)
+                px = np.stack([origins[0][:, 0] / sim.dx, sim.ny - origins[0][:, 1] / sim.dx], axis=-1)
+                pv = np.stack([dirs[0][:, 0], -dirs[0][:, 1]], axis=-1) * (0.5 / sim.dx) * sim.jet_on[0][:, None]
+                log.arrows("fluid/speed/jets", px, pv)
                 log.scalar("solver/pressure_iterations", float(sim.pressure_iterations[0]))
                 log.scalar("solver/kinetic_energy", float(sim.weighted_kinetic_energy()[0]))
 

@@ -42,6 +42,14 @@ def _side_frame(side):
     return 0.0, -1.0, 1.0, 0.0
 
 
+@njit(inline="always")
+def _along_and_depth(side, x, y, width, height):
+    # coordinate along the jet's side, and distance from that side into the domain
+    if side >= 2:
+        return x, (y if side == 2 else height - y)
+    return y, (x if side == 0 else width - x)
+
+
 @njit(fastmath=FASTMATH)
 def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_base,
                side, radius, speed, model, depth, tau, emit, pos, tilt, on, dt, dx, nx, ny):
@@ -91,12 +99,7 @@ def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_b
                 y = (j - 0.5) * dx
                 for i in range(i0, i1 + 1):
                     x = (i - 1.0) * dx
-                    if s >= 2:
-                        a = x
-                        dep = y if s == 2 else height - y
-                    else:
-                        a = y
-                        dep = x if s == 0 else width - x
+                    a, dep = _along_and_depth(s, x, y, width, height)
                     cov = _overlap(a, half, lo, hi) * _overlap(dep, half, 0.0, d)
                     if cov > 0.0:
                         old = u[j, i]
@@ -108,12 +111,7 @@ def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_b
                 y = (j - 1.0) * dx
                 for i in range(i0, min(i1, nx) + 1):
                     x = (i - 0.5) * dx
-                    if s >= 2:
-                        a = x
-                        dep = y if s == 2 else height - y
-                    else:
-                        a = y
-                        dep = x if s == 0 else width - x
+                    a, dep = _along_and_depth(s, x, y, width, height)
                     cov = _overlap(a, half, lo, hi) * _overlap(dep, half, 0.0, d)
                     if cov > 0.0:
                         old = v[j, i]
@@ -126,12 +124,7 @@ def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_b
                     y = (j - 0.5) * dx
                     for i in range(i0, min(i1, nx) + 1):
                         x = (i - 0.5) * dx
-                        if s >= 2:
-                            a = x
-                            dep = y if s == 2 else height - y
-                        else:
-                            a = y
-                            dep = x if s == 0 else width - x
+                        a, dep = _along_and_depth(s, x, y, width, height)
                         cov = _overlap(a, half, lo, hi) * _overlap(dep, half, 0.0, d)
                         if cov > 0.0:
                             c[j, i] = max(c[j, i], emit[k] * cov)
