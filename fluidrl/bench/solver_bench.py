@@ -110,21 +110,30 @@ def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path) -> dict:
 def _case_taylor_green(bench, solver, out, full):
     rows = []
     ns = (32, 64, 128, 256) if full else (32, 64)
+    methods = ("mgpcg", "mic0pcg") if full else ("mgpcg",)
+    precisions = ("float64", "float32") if full else ("float64",)
+    cfls = (0.5, 1.0) if full else (0.5,)
     for adv in ("semi_lagrangian", "maccormack"):
-        for n in ns:
-            cfg = _variant(solver, advection=adv, pressure={"tol": 1e-8})
-            r = cases.taylor_green(cfg, n)
-            rows.append({"config": f"{adv}/N{n}", "n": n, "advection": adv, "error": r["l2"],
-                         "energy_ratio": r["energy_ratio"], "time": r["seconds_per_sim_second"],
-                         "pressure_iterations": r["pressure_iterations"]})
-    _orders(rows, "advection")
+        for method in methods:
+            for prec in precisions:
+                for cfl in cfls:
+                    for n in ns:
+                        cfg = _variant(solver, advection=adv, precision=prec, pressure={"tol": 1e-8, "method": method})
+                        r = cases.taylor_green(cfg, n, cfl=cfl)
+                        rows.append({"config": f"{adv[:3]}/{method}/{prec[-2:]}/cfl{cfl:g}/N{n}", "n": n,
+                                     "group": (adv, method, prec, cfl), "advection": adv, "method": method,
+                                     "precision": prec, "cfl": cfl, "error": r["l2"],
+                                     "energy_ratio": r["energy_ratio"], "time": r["seconds_per_sim_second"],
+                                     "pressure_iterations": r["pressure_iterations"]})
+    _orders(rows)
     return {"metric": "L2 velocity error at t = 2 (nu = 0.01)", "time_unit": "s per simulated s", "rows": rows}
 
 
-def _orders(rows, key):
+def _orders(rows):
+    """Observed order between successive N within each group of otherwise equal configurations."""
     by = {}
     for r in rows:
-        by.setdefault(r[key], []).append(r)
+        by.setdefault(r.pop("group"), []).append(r)
     for group in by.values():
         group.sort(key=lambda r: r["n"])
         for a, b in itertools.pairwise(group):
@@ -135,18 +144,20 @@ def _case_cavity(re):
     def run_case(bench, solver, out, full):
         rows = []
         ns = (32, 64, 128) if full else (32,)
-        schemes = ("semi_lagrangian", "maccormack")
-        for adv in schemes:
-            for n in ns:
-                cfg = _variant(solver, advection=adv, pressure={"tol": 1e-8})
-                r = cases.lid_driven_cavity(cfg, n, re)
-                row = {"config": f"{adv}/N{n}", "n": n, "advection": adv, "error": r["max_error"],
-                       "time": r["seconds_per_sim_second"], "t_steady": r["t_steady"]}
-                if adv == "semi_lagrangian":
-                    # numerical viscosity of linear SL ~ U dx / 4 (validation.md): effective Reynolds number
-                    row["effective_re"] = 1.0 / (1.0 / re + 0.25 / n)
-                rows.append(row)
-        _orders(rows, "advection")
+        methods = ("mgpcg", "mic0pcg") if full else ("mgpcg",)
+        for adv in ("semi_lagrangian", "maccormack"):
+            for method in methods:
+                for n in ns:
+                    cfg = _variant(solver, advection=adv, pressure={"tol": 1e-8, "method": method})
+                    r = cases.lid_driven_cavity(cfg, n, re)
+                    row = {"config": f"{adv[:3]}/{method}/N{n}", "n": n, "group": (adv, method), "advection": adv,
+                           "method": method, "error": r["max_error"], "time": r["seconds_per_sim_second"],
+                           "t_steady": r["t_steady"]}
+                    if adv == "semi_lagrangian":
+                        # numerical viscosity of linear SL ~ U dx / 4 (validation.md): effective Reynolds number
+                        row["effective_re"] = 1.0 / (1.0 / re + 0.25 / n)
+                    rows.append(row)
+        _orders(rows)
         return {"metric": f"max centreline error vs Ghia et al. 1982, Re {re}", "time_unit": "s per simulated s",
                 "rows": rows}
     return run_case
