@@ -103,6 +103,28 @@ def test_pcg_recovers_a_known_solution(method, kind):
     assert err <= 1e-8 * np.abs(q_true).max(), (its, err)
 
 
+def test_pcg_on_odd_grid_sizes():
+    """Odd sizes leave coarse cells half outside the fine grid (weight 0 there): still a valid,
+    convergent preconditioner."""
+    cfg = SolverConfig(nx=27, ny=19, width=27.0, height=19.0, dt=0.1, pressure=PressureConfig(tol=1e-10, mg_coarsest_cells=8))
+    sim = BatchSolver(cfg, FlowSpec(top=Boundary(kind="open"), obstacles=[Disk(13.0, 9.0, 4.0)]), 1)
+    assert len(sim._lnx) >= 3
+    rng = np.random.default_rng(5)
+    sim.set_velocity(lambda x, y: rng.standard_normal(x.shape), lambda x, y: rng.standard_normal(x.shape))
+    div0 = np.abs(sim.divergence()).max()
+    sim.project()
+    assert sim.pressure_residual[0] <= 1e-10 and sim.pressure_iterations[0] < 60
+    assert np.abs(sim.divergence()).max() <= 1e-8 * div0
+
+
+def test_multigrid_refuses_a_periodic_axis_it_cannot_coarsen():
+    cfg = SolverConfig(nx=81, ny=49, width=81.0, height=49.0, dt=0.1)
+    with pytest.raises(ConfigError, match="multigrid can only coarsen"):
+        BatchSolver(cfg, _flow("periodic"), 1)
+    mic = dataclasses.replace(cfg, pressure=PressureConfig(method="mic0pcg"))
+    assert BatchSolver(mic, _flow("periodic"), 1).stages[-1] == "diagnostics"
+
+
 def test_multigrid_preconditioner_is_symmetric():
     """CG needs <M r1, r2> = <r1, M r2> (symmetric V-cycle: same Jacobi sweeps before and after)."""
     sim = BatchSolver(_small(32, pressure=PressureConfig(mg_precision="float64")), _flow("open", [Disk(0.5, 0.5, 0.2)]), 1)

@@ -14,7 +14,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from fluidrl.solver.config import SolverConfig
+from fluidrl.solver.config import ConfigError, SolverConfig
 from fluidrl.solver.grid import face_weights
 from fluidrl.solver.kernels import BOUNDARY_OPEN, BOUNDARY_PERIODIC, BOUNDARY_WALL
 from fluidrl.solver.kernels import advection as ak
@@ -185,6 +185,13 @@ class BatchSolver:
                     break
                 lnx.append((lnx[-1] + 1) // 2)
                 lny.append((lny[-1] + 1) // 2)
+        if self._method == 0 and lnx[-1] * lny[-1] > 4 * max(pcfg.mg_coarsest_cells, 256):
+            # a periodic axis of odd length (or a very thin domain) stops the coarsening early and
+            # would leave a dense solve far too large for the coarsest level
+            raise ConfigError(
+                f"solver.nx, solver.ny: multigrid can only coarsen {nx} x {ny} down to {lnx[-1]} x {lny[-1]} cells "
+                f"(a periodic axis must stay even while halving); use sizes with more factors of 2 "
+                f"or solver.pressure.method=mic0pcg")
         self._lnx = np.array(lnx, dtype=np.int64)
         self._lny = np.array(lny, dtype=np.int64)
         L = len(lnx)
