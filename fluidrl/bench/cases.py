@@ -34,11 +34,6 @@ def reference_dir() -> Path:
     raise FileNotFoundError("Ghia et al. reference data not found: set FLUIDRL_REFERENCE_DIR to ../shared/reference")
 
 
-def _replace(base: SolverConfig, **kw) -> SolverConfig:
-    """A copy of base with grid/time fields changed, validated again."""
-    return dataclasses.replace(base, **kw)
-
-
 # ----------------------------------------------------------------------------------------------
 # 1. advection order: a Gaussian in rigid rotation
 # ----------------------------------------------------------------------------------------------
@@ -77,7 +72,7 @@ def taylor_green(base: SolverConfig, n: int, nu: float = 0.01, t_end: float = 2.
     length = 2.0 * math.pi
     dx = length / n
     steps = math.ceil(t_end / (cfl * dx))
-    cfg = _replace(base, nx=n, ny=n, width=length, height=length, dt=t_end / steps,
+    cfg = dataclasses.replace(base, nx=n, ny=n, width=length, height=length, dt=t_end / steps,
                    viscosity=dataclasses.replace(base.viscosity, nu=nu))
     per = Boundary(kind="periodic")
     sim = BatchSolver(cfg, FlowSpec(left=per, right=per, bottom=per, top=per, name="taylor_green"), 1)
@@ -126,7 +121,7 @@ def lid_driven_cavity(base: SolverConfig, n: int, re: int, cfl: float = 1.0, t_m
     Returns dict(max_error, u_error, v_error, t_steady, seconds, steps).
     """
     dx = 1.0 / n
-    cfg = _replace(base, nx=n, ny=n, width=1.0, height=1.0, dt=cfl * dx,
+    cfg = dataclasses.replace(base, nx=n, ny=n, width=1.0, height=1.0, dt=cfl * dx,
                    viscosity=dataclasses.replace(base.viscosity, nu=1.0 / re))
     wall = Boundary(kind="wall", slip=False)
     flow = FlowSpec(left=wall, right=wall, bottom=wall, top=Boundary(kind="wall", slip=False, wall_speed=1.0),

@@ -48,7 +48,7 @@ from fluidrl.solver.config import (
     SolverConfig,
     ViscosityConfig,
 )
-from fluidrl.solver.solver import BatchSolver, BlowUpError, advective_dt
+from fluidrl.solver.solver import BatchSolver, BlowUpError, advect_passive
 from fluidrl.solver.spec import Boundary, Box, Disk, FlowSpec, JetSpec
 
 __all__ = [
@@ -64,5 +64,5 @@ __all__ = [
     "PressureConfig",
     "SolverConfig",
     "ViscosityConfig",
-    "advective_dt",
+    "advect_passive",
 ]

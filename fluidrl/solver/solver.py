@@ -432,12 +432,7 @@ class BatchSolver:
         return origins, dirs
 
 
-def advective_dt(speed: float, dx: float, cfl: float) -> float:
-    """Time step for a target CFL number: dt = cfl dx / speed."""
-    return cfl * dx / max(speed, 1e-300)
-
-
-__all__ = ["BatchSolver", "BlowUpError", "advect_passive", "advective_dt"]
+__all__ = ["BatchSolver", "BlowUpError", "advect_passive"]
 
 
 def advect_passive(field: np.ndarray, u: np.ndarray, v: np.ndarray, dt: float, dx: float, steps: int,

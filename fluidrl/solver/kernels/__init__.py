@@ -13,8 +13,6 @@ layer so stencils need no branches; index 1 is the first interior entry.
 Velocities are m/s, positions m. Side codes: 0 left, 1 right, 2 bottom, 3 top.
 """
 
-from numba import config as _config  # noqa: F401  (kept so importing kernels never reconfigures numba)
-
 # Fast-math flags without 'nnan'/'ninf': blow-up detection must still see NaN and inf.
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
