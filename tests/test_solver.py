@@ -260,3 +260,39 @@ def test_float32_fields_run_and_project():
     # float32 round-off (~1e-7 relative) stays far below the discretisation error of the scene
     diff = np.linalg.norm(runs["float32"] - runs["float64"]) / np.linalg.norm(runs["float64"])
     assert diff < 1e-3
+
+
+def test_a_jet_on_every_side_blows_inwards_alike():
+    """A square closed box is symmetric under quarter turns: the same jet on each side must give
+    the same inward flow at its spout (to round-off), and a strong one (above half the jet speed)."""
+    cfg = SolverConfig(nx=48, ny=48, width=3.0, height=3.0, dt=0.02)
+    inward = {}
+    for side, normal in (("left", (1, 0)), ("right", (-1, 0)), ("bottom", (0, 1)), ("top", (0, -1))):
+        sim = BatchSolver(cfg, FlowSpec(jets=[JetSpec(side=side, speed=4.0)]), 1)  # force model: no outlet needed
+        sim.jet_on[:] = 1.0
+        sim.jet_position[:] = 1.5
+        sim.step(8)
+        vel = sim.cell_velocity()[0]
+        core = slice(22, 26)  # the spout: [1.38, 1.62] m
+        near = {"left": vel[core, 1:5], "right": vel[core, -5:-1], "bottom": vel[1:5, core],
+                "top": vel[-5:-1, core]}[side]
+        inward[side] = float((near[..., 0] * normal[0] + near[..., 1] * normal[1]).mean())
+    assert inward["bottom"] > 0.5 * 4.0
+    assert max(inward.values()) - min(inward.values()) <= 1e-9 * inward["bottom"], inward
+
+
+def test_a_floor_jet_wraps_across_a_periodic_seam():
+    """Periodic x (the music scene's cylinder): a spout centred on x = 0 blows on both sides of the seam,
+    exactly as one centred mid-domain does (shifted by half the period)."""
+    per = Boundary(kind="periodic")
+    cfg = SolverConfig(nx=64, ny=32, width=4.0, height=2.0, dt=0.02, pressure=PressureConfig(tol=1e-10))
+    sims = []
+    for pos in (0.0, 2.0):
+        sim = BatchSolver(cfg, FlowSpec(left=per, right=per, top=Boundary(kind="open"), jets=[JetSpec(speed=4.0)]), 1)
+        sim.jet_on[:] = 1.0
+        sim.jet_position[:] = pos
+        sim.step(10)
+        sims.append(sim.cell_velocity()[0])
+    seam, middle = sims
+    np.testing.assert_allclose(np.roll(seam, 32, axis=1), middle, atol=1e-6)
+    assert seam[2:6, [0, -1], 1].min() > 1.0

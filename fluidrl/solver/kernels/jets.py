@@ -22,12 +22,21 @@ from numba import njit
 from fluidrl.solver.kernels import FASTMATH
 
 
-@njit(inline="always")
+@njit
 def _overlap(a, half, lo, hi):
     # length of [a - half, a + half] inside [lo, hi], divided by 2 half
     left = max(a - half, lo)
     right = min(a + half, hi)
     return max(right - left, 0.0) / (2.0 * half)
+
+
+@njit
+def _spout_cover(a, half, lo, hi, period):
+    # overlap with the spout, and with its images one period away on a periodic side
+    cov = _overlap(a, half, lo, hi)
+    if period > 0.0:
+        cov += _overlap(a, half, lo + period, hi + period) + _overlap(a, half, lo - period, hi - period)
+    return cov
 
 
 @njit(inline="always")
@@ -52,8 +61,12 @@ def _along_and_depth(side, x, y, width, height):
 
 @njit(fastmath=FASTMATH)
 def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_base,
-               side, radius, speed, model, depth, tau, emit, pos, tilt, on, dt, dx, nx, ny):
-    """Apply all jets of one simulation; returns the kinetic energy they injected (J/m, unit density)."""
+               side, radius, speed, model, depth, tau, emit, pos, tilt, on, kinds, dt, dx, nx, ny):
+    """Apply all jets of one simulation; returns the kinetic energy they injected (J/m, unit density).
+
+    On a side whose own axis is periodic (a floor jet with periodic x), a spout that crosses the
+    seam wraps around it.
+    """
     width = nx * dx
     height = ny * dx
     half = 0.5 * dx
@@ -80,6 +93,12 @@ def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_b
         big_u = speed[k]
         lo = pos[k] - radius[k]
         hi = pos[k] + radius[k]
+        period = 0.0
+        if s >= 2 and kinds[0] == 2:
+            period = width
+        elif s <= 1 and kinds[2] == 2:
+            period = height
+        wraps = period > 0.0 and (lo < 0.0 or hi > period)
         if model[k] == 0:
             kk = dt / tau[k]
             d = depth[k]
@@ -94,13 +113,18 @@ def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_b
             i1 = min(nx + 1, int(xb / dx) + 2)
             j0 = max(1, int(ya / dx) - 1)
             j1 = min(ny + 1, int(yb / dx) + 2)
+            if wraps:  # the spout's two pieces: sweep the whole side
+                if s >= 2:
+                    i0, i1 = 1, nx + 1
+                else:
+                    j0, j1 = 1, ny + 1
             # u faces
             for j in range(j0, min(j1, ny) + 1):
                 y = (j - 0.5) * dx
                 for i in range(i0, i1 + 1):
                     x = (i - 1.0) * dx
                     a, dep = _along_and_depth(s, x, y, width, height)
-                    cov = _overlap(a, half, lo, hi) * _overlap(dep, half, 0.0, d)
+                    cov = _spout_cover(a, half, lo, hi, period) * _overlap(dep, half, 0.0, d)
                     if cov > 0.0:
                         old = u[j, i]
                         target = big_u * dxd
@@ -112,7 +136,7 @@ def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_b
                 for i in range(i0, min(i1, nx) + 1):
                     x = (i - 0.5) * dx
                     a, dep = _along_and_depth(s, x, y, width, height)
-                    cov = _overlap(a, half, lo, hi) * _overlap(dep, half, 0.0, d)
+                    cov = _spout_cover(a, half, lo, hi, period) * _overlap(dep, half, 0.0, d)
                     if cov > 0.0:
                         old = v[j, i]
                         target = big_u * dyd
@@ -125,7 +149,7 @@ def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_b
                     for i in range(i0, min(i1, nx) + 1):
                         x = (i - 0.5) * dx
                         a, dep = _along_and_depth(s, x, y, width, height)
-                        cov = _overlap(a, half, lo, hi) * _overlap(dep, half, 0.0, d)
+                        cov = _spout_cover(a, half, lo, hi, period) * _overlap(dep, half, 0.0, d)
                         if cov > 0.0:
                             c[j, i] = max(c[j, i], emit[k] * cov)
         else:
@@ -134,7 +158,7 @@ def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_b
             n_along = ny if s <= 1 else nx
             for m in range(1, n_along + 1):
                 a = (m - 0.5) * dx
-                cov = _overlap(a, half, lo, hi)
+                cov = _spout_cover(a, half, lo, hi, period)
                 if cov <= 0.0:
                     continue
                 if s == 0:
@@ -158,7 +182,7 @@ def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_b
             # tangential component at the nodes along the side
             for m in range(1, n_along + 2):
                 a = (m - 1.0) * dx
-                cov = _overlap(a, half, lo, hi)
+                cov = _spout_cover(a, half, lo, hi, period)
                 if cov > 0.0:
                     tang[s, m] = cov * ut + (1.0 - cov) * tang_base[s, m]
                     tmask[s, m] = 1.0
