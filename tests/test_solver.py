@@ -109,6 +109,9 @@ def test_pcg_on_odd_grid_sizes():
     cfg = SolverConfig(nx=27, ny=19, width=27.0, height=19.0, dt=0.1, pressure=PressureConfig(tol=1e-10, mg_coarsest_cells=8))
     sim = BatchSolver(cfg, FlowSpec(top=Boundary(kind="open"), obstacles=[Disk(13.0, 9.0, 4.0)]), 1)
     assert len(sim._lnx) >= 3
+    for level in range(len(sim._lnx)):  # the open top stays Dirichlet on every coarse level
+        lx, ly = sim._lnx[level], sim._lny[level]
+        assert sim._lvl_wy[0, level, ly + 1, 1:lx + 1].sum() > 0.25 * lx
     rng = np.random.default_rng(5)
     sim.set_velocity(lambda x, y: rng.standard_normal(x.shape), lambda x, y: rng.standard_normal(x.shape))
     div0 = np.abs(sim.divergence()).max()
@@ -125,19 +128,26 @@ def test_multigrid_refuses_a_periodic_axis_it_cannot_coarsen():
     assert BatchSolver(mic, _flow("periodic"), 1).stages[-1] == "diagnostics"
 
 
-def test_multigrid_preconditioner_is_symmetric():
-    """CG needs <M r1, r2> = <r1, M r2> (symmetric V-cycle: same Jacobi sweeps before and after)."""
-    sim = BatchSolver(_small(32, pressure=PressureConfig(mg_precision="float64")), _flow("open", [Disk(0.5, 0.5, 0.2)]), 1)
+@pytest.mark.parametrize("precision,rtol", [("float64", 1e-12), ("float32", 1e-5)])
+@pytest.mark.parametrize("kind", ["open", "periodic"])
+def test_multigrid_preconditioner_is_symmetric(precision, rtol, kind):
+    """CG needs <M r1, r2> = <r1, M r2> (symmetric V-cycle: same Jacobi sweeps before and after);
+    float32 level arrays are symmetric to their round-off."""
+    sim = BatchSolver(_small(32, pressure=PressureConfig(mg_precision=precision)), _flow(kind, [Disk(0.5, 0.5, 0.2)]), 1)
     rng = np.random.default_rng(0)
     shape = sim._q[0].shape
     r1, r2 = (np.pad(rng.standard_normal((32, 32)), 1) * (sim._dinv[0] > 0) for _ in range(2))
+    if sim._singular:
+        r1[sim._dinv[0] > 0] -= r1[sim._dinv[0] > 0].mean()
+        r2[sim._dinv[0] > 0] -= r2[sim._dinv[0] > 0].mean()
     z1, z2 = np.zeros(shape), np.zeros(shape)
     args = (sim._lvl_b[0], sim._lvl_x[0], sim._lvl_t[0], sim._lvl_wx[0], sim._lvl_wy[0], sim._lvl_dinv[0],
-            sim._lnx, sim._lny, sim._coarse_inv[0], 0.8, 3, False, False, False, 1.0)
+            sim._lnx, sim._lny, sim._coarse_inv[0], 0.8, 3, sim.periodic_x, sim.periodic_y, sim._singular,
+            sim._n_active[0])
     pk._apply_mg(r1, z1, *args)
     pk._apply_mg(r2, z2, *args)
     a, b = float(np.sum(z1 * r2)), float(np.sum(r1 * z2))
-    assert abs(a - b) <= 1e-12 * max(abs(a), 1.0)
+    assert abs(a - b) <= rtol * float(np.sqrt(np.sum(z1 * r1) * np.sum(z2 * r2)))
     assert float(np.sum(z1 * r1)) > 0.0  # positive definite on this vector
 
 
@@ -296,3 +306,28 @@ def test_a_floor_jet_wraps_across_a_periodic_seam():
     seam, middle = sims
     np.testing.assert_allclose(np.roll(seam, 32, axis=1), middle, atol=1e-6)
     assert seam[2:6, [0, -1], 1].min() > 1.0
+
+
+@pytest.mark.parametrize("offset", [0.2, -0.2, 0.0])
+def test_a_spout_just_inside_a_periodic_seam_keeps_the_seam_face_consistent(offset):
+    """A spout whose edge lies within half a cell of the seam must force both copies of the seam
+    face alike, or the projection sees two different fluxes through one face."""
+    per = Boundary(kind="periodic")
+    cfg = SolverConfig(nx=64, ny=32, width=4.0, height=2.0, dt=0.02, pressure=PressureConfig(tol=1e-10))
+    jet = JetSpec(speed=4.0)
+    for pos in (jet.radius + offset * cfg.dx, cfg.width - jet.radius - offset * cfg.dx):
+        sim = BatchSolver(cfg, FlowSpec(left=per, right=per, top=Boundary(kind="open"), jets=[jet]), 1)
+        sim.jet_on[:] = 1.0
+        sim.jet_position[:] = pos
+        sim.step(3)
+        np.testing.assert_array_equal(sim.u[0][:, 0], sim.u[0][:, -1])
+        assert np.abs(sim.divergence()).max() <= 1e-8 * np.abs(sim.v).max() / cfg.dx
+
+
+def test_periodic_wrap_of_a_runaway_position_stays_an_index():
+    from fluidrl.solver.kernels.advection import _wrap_or_clamp
+
+    length = 2.0 * np.pi
+    for x in (np.inf, -np.inf, np.nan, 1e20, 3e17, -7.5):
+        y = _wrap_or_clamp(x, length, True)
+        assert 0.0 <= y <= length

@@ -51,6 +51,7 @@ class BatchSolver:
         ``density``: (B, ny, nx) smoke density at cell centres (only if ``flow.density``).
         ``pressure``: (B, ny, nx) kinematic pressure p / rho in m^2/s^2 at cell centres.
         Row index j grows with y (up); x grows with i (right).
+        The properties are views of the current buffers, which ``step`` swaps: copy one to keep it.
     Jet state: ``jet_position`` (B, J) m along the side, ``jet_tilt`` (B, J) rad, ``jet_on`` (B, J) 0/1.
     """
 
@@ -294,9 +295,14 @@ class BatchSolver:
                                   self.nx, self.ny)
 
     def project(self) -> None:
-        """Make the current velocity divergence-free (one projection, no time advance)."""
+        """Make the current velocity divergence-free (one projection, no time advance).
+
+        The pressure of such a projection is not the flow's pressure, so it is not kept: the
+        trapezoidal split of the next step starts from zero, as after construction.
+        """
         self._fill_ghosts()
         self._project()
+        self._q[...] = 0.0
 
     def diagnostics(self) -> None:
         """Refresh ``kinetic_energy``, ``max_speed`` (and the finite flags)."""
@@ -379,6 +385,7 @@ class BatchSolver:
         (xu, yu), (xv, yv) = self.face_coordinates()
         self.u[...] = fu(xu, yu)
         self.v[...] = fv(xv, yv)
+        self._q[...] = 0.0  # the last pressure belonged to another velocity field
         if self.periodic_x:
             self.u[:, :, -1] = self.u[:, :, 0]
         if self.periodic_y:

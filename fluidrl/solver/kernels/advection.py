@@ -17,7 +17,8 @@ from fluidrl.solver.kernels import FASTMATH
 def _wrap_or_clamp(x, length, periodic):
     # NaN must not become an index: `not (x >= 0)` is true for NaN.
     if periodic:
-        if math.isnan(x):
+        # NaN, inf or a position so far out that floor() would overflow: not an index
+        if not (abs(x) < 1e12 * length):
             return 0.0
         return x - length * math.floor(x / length)
     if not (x >= 0.0):

@@ -60,12 +60,13 @@ def _along_and_depth(side, x, y, width, height):
 
 
 @njit(fastmath=FASTMATH)
-def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_base,
+def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_base, wx, wy,
                side, radius, speed, model, depth, tau, emit, pos, tilt, on, kinds, dt, dx, nx, ny):
     """Apply all jets of one simulation; returns the kinetic energy they injected (J/m, unit density).
 
     On a side whose own axis is periodic (a floor jet with periodic x), a spout that crosses the
-    seam wraps around it.
+    seam wraps around it. Faces of weight 0 (walls, solids) are left to the projection, which
+    sets them to the solid velocity; the energy counts each distinct open face once, weighted.
     """
     width = nx * dx
     height = ny * dx
@@ -81,6 +82,8 @@ def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_b
     tmask[:, :] = tmask_base
     injected = 0.0
     area = dx * dx
+    last_u = nx if kinds[0] == 2 else nx + 1    # u column nx + 1 duplicates column 1 when x is periodic
+    last_v = ny if kinds[2] == 2 else ny + 1
     for k in range(side.shape[0]):
         if on[k] <= 0.0:
             continue
@@ -98,7 +101,8 @@ def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_b
             period = width
         elif s <= 1 and kinds[2] == 2:
             period = height
-        wraps = period > 0.0 and (lo < 0.0 or hi > period)
+        # within a cell of the seam both copies of the seam face must be forced alike
+        wraps = period > 0.0 and (lo < dx or hi > period - dx)
         if model[k] == 0:
             kk = dt / tau[k]
             d = depth[k]
@@ -125,24 +129,28 @@ def apply_jets(u, v, c, has_density, us_u, us_v, tang, tmask, tang_base, tmask_b
                     x = (i - 1.0) * dx
                     a, dep = _along_and_depth(s, x, y, width, height)
                     cov = _spout_cover(a, half, lo, hi, period) * _overlap(dep, half, 0.0, d)
-                    if cov > 0.0:
+                    w = wx[j, i]
+                    if cov > 0.0 and w > 0.0:
                         old = u[j, i]
                         target = big_u * dxd
                         new = target + (old - target) * math.exp(-kk * cov)
                         u[j, i] = new
-                        injected += 0.5 * (new * new - old * old) * area
+                        if i <= last_u:
+                            injected += 0.5 * w * (new * new - old * old) * area
             for j in range(j0, j1 + 1):
                 y = (j - 1.0) * dx
                 for i in range(i0, min(i1, nx) + 1):
                     x = (i - 0.5) * dx
                     a, dep = _along_and_depth(s, x, y, width, height)
                     cov = _spout_cover(a, half, lo, hi, period) * _overlap(dep, half, 0.0, d)
-                    if cov > 0.0:
+                    w = wy[j, i]
+                    if cov > 0.0 and w > 0.0:
                         old = v[j, i]
                         target = big_u * dyd
                         new = target + (old - target) * math.exp(-kk * cov)
                         v[j, i] = new
-                        injected += 0.5 * (new * new - old * old) * area
+                        if j <= last_v:
+                            injected += 0.5 * w * (new * new - old * old) * area
             if has_density and emit[k] > 0.0:
                 for j in range(j0, min(j1, ny) + 1):
                     y = (j - 0.5) * dx

@@ -75,15 +75,19 @@ def subtract_gradient(u_face, v_face, q, us_u, us_v, wx, wy, nx, ny, periodic_x,
 @njit
 def coarsen_weights(wxf, wyf, nxf, nyf, wxc, wyc, nxc, nyc):
     """Coarse face weight = mean of the two fine faces it covers. Fine entries outside the fine
-    level (odd sizes) read as 0 because level arrays are zero there."""
+    level (odd sizes) read as 0 because level arrays are zero there, except the fine boundary
+    face, which also serves as the coarse boundary (so an open side stays Dirichlet)."""
     wxc[:, :] = 0.0
     wyc[:, :] = 0.0
     for jc in range(1, nyc + 1):
         for ic in range(1, nxc + 2):
-            wxc[jc, ic] = 0.5 * (wxf[2 * jc - 1, 2 * ic - 1] + wxf[2 * jc, 2 * ic - 1])
+            # an odd fine level ends mid coarse cell: its last face stands for the coarse boundary
+            fi = min(2 * ic - 1, nxf + 1)
+            wxc[jc, ic] = 0.5 * (wxf[2 * jc - 1, fi] + wxf[2 * jc, fi])
     for jc in range(1, nyc + 2):
+        fj = min(2 * jc - 1, nyf + 1)
         for ic in range(1, nxc + 1):
-            wyc[jc, ic] = 0.5 * (wyf[2 * jc - 1, 2 * ic - 1] + wyf[2 * jc - 1, 2 * ic])
+            wyc[jc, ic] = 0.5 * (wyf[fj, 2 * ic - 1] + wyf[fj, 2 * ic])
 
 
 @njit
@@ -346,8 +350,8 @@ def mic0_factor(wx, wy, prec, nx, ny, tau):
             pl = prec[j, i - 1]
             pb = prec[j - 1, i]
             # couplings of the left / lower neighbours onwards, for the modification term
-            ay_l = -wy[j + 1, i - 1] if i > 1 else 0.0
-            ax_b = -wx[j - 1, i + 1] if j > 1 else 0.0
+            ay_l = -wy[j + 1, i - 1] if (i > 1 and j < ny) else 0.0
+            ax_b = -wx[j - 1, i + 1] if (j > 1 and i < nx) else 0.0
             e = (diag - (ax_l * pl) ** 2 - (ay_b * pb) ** 2
                  - tau * (ax_l * ay_l * pl * pl + ay_b * ax_b * pb * pb))
             if e < sigma * diag:

@@ -133,7 +133,7 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
         # --- jets
         if do_jets:
             injected[b] = apply_jets(un, vn, cur_c, do_density, us_u[b], us_v[b], tang[b], tmask[b],
-                                     tang_base, tmask_base, jet_side, jet_radius, jet_speed, jet_model,
+                                     tang_base, tmask_base, wx[b], wy[b], jet_side, jet_radius, jet_speed, jet_model,
                                      jet_depth, jet_tau, jet_emit, jet_pos[b], jet_tilt[b], jet_on[b],
                                      kinds, dt, dx, nx, ny)
         # --- implicit viscosity
