@@ -4,6 +4,8 @@
 defaults:
   - bench_schema@bench    # BenchConfig, registered by fluidrl.app: refuses unknown bench.* keys
   - solver: default
+  - body@bench.ball: ball   # conf/body/ball.yaml: the coupled case's ball
+  - body@bench.cross: cross # conf/body/cross.yaml: the coupled case's cross
   - _self_
   - override hydra/output: fluidrl   # conf/hydra/output/fluidrl.yaml: run dirs under outputs/
 
@@ -14,6 +16,7 @@ bench:
     - cavity_re100
     - cavity_re400
     - smoke_jet
+    - smoke_body          # two-way coupled ball and cross: trajectory error, env-steps/s, adaptive-grid estimate
   warmup_steps: 20        # steps before timing starts (numba compilation happens here)
   windows: 5              # timing windows per measurement; the median is reported
   window_steps: 50        # solver steps per timing window

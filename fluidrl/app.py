@@ -9,7 +9,8 @@ Importing this module registers the structured schemas with Hydra's ConfigStore:
 - ``solver_schema``: :class:`~fluidrl.solver.config.SolverConfig`, the base of every
   ``conf/solver/*.yaml`` (their defaults list starts with ``/solver_schema@_here_``);
 - ``bench_schema``: :class:`~fluidrl.bench.config.BenchConfig`, placed at ``bench`` by
-  ``conf/bench.yaml`` (``bench_schema@bench``).
+  ``conf/bench.yaml`` (``bench_schema@bench``);
+- ``body_schema``: :class:`~fluidrl.solver.spec.BodySpec`, the base of every ``conf/body/*.yaml``.
 
 So composing a config refuses an unknown key or a value of the wrong type, and converting a section
 with :func:`solver_config` / :func:`bench_config` checks it again and runs each dataclass's
@@ -29,6 +30,7 @@ from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBase
 
 from fluidrl.bench.config import BenchConfig
 from fluidrl.solver.config import ConfigError, SolverConfig
+from fluidrl.solver.spec import BodySpec
 
 CONFIG_MODULE = "fluidrl.conf"
 """The package holding the YAML configs (``conf/`` in the source tree)."""
@@ -42,6 +44,7 @@ def register_configs() -> None:
     # Stored outside the groups, so that `solver=glob(*)` sweeps and option lists see only YAML files.
     cs.store(name="solver_schema", node=SolverConfig)
     cs.store(name="bench_schema", node=BenchConfig)
+    cs.store(name="body_schema", node=BodySpec)
 
 
 register_configs()
@@ -113,6 +116,17 @@ def solver_config(cfg_solver: Any) -> SolverConfig:
             names ``solver.<key>``.
     """
     return _to_typed(SolverConfig, cfg_solver, "solver")
+
+
+def body_spec(cfg_body: Any, key: str) -> BodySpec:
+    """Build a validated :class:`BodySpec` from a ``body`` config section found at ``key``.
+
+    Raises:
+        ConfigError: An unknown key, a wrong type or a value out of range, naming ``<key>.<field>``.
+    """
+    body = _to_typed(BodySpec, cfg_body, key)
+    body.validate(key)
+    return body
 
 
 def bench_config(cfg_bench: Any) -> BenchConfig:

@@ -24,3 +24,26 @@ def test_bench_smoke_jet_writes_json_png_and_a_valid_recording(tmp_path):
     rrd = tmp_path / "smoke_jet.rrd"
     verify = subprocess.run([installed_executable("rerun"), "rrd", "verify", str(rrd)], check=False, capture_output=True, text=True, timeout=120)
     assert verify.returncode == 0 and "1 file verified" in (verify.stdout + verify.stderr), verify.stdout + verify.stderr
+
+
+def test_bench_smoke_body_reports_throughput_adaptive_estimate_and_recordings(tmp_path):
+    """The coupled case on a small grid: trajectory rows against a finer run, env-steps/s of ball
+    and cross (single and batched), the adaptive-grid estimate, and body recordings that verify."""
+    cmd = [installed_executable("fluidrl"), "bench", "bench.cases=[smoke_body]", "bench.windows=1", "bench.window_steps=3",
+           "bench.warmup_steps=2", "bench.batch=2", "solver.nx=80", "solver.ny=48", f"hydra.run.dir={tmp_path}"]
+    proc = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=900, env={**os.environ, "COLUMNS": "200"})
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "best-case speed-up" in proc.stdout
+    res = json.loads((tmp_path / "bench.json").read_text())["cases"]["smoke_body"]
+    assert {r["n"] for r in res["rows"]} == {40, 80}
+    assert all(r["error"] < 0.5 for r in res["rows"])
+    for shape in ("ball", "cross"):
+        t = res["throughput"][shape]
+        assert t["single_steps_per_s"] > 0 and t["aggregate_env_steps_per_s"] > 0
+        assert "project_coupled" in t["stages"]
+        assert t["pressure_residual"] <= 1e-6
+    assert set(res["adaptive_grid"]["patches"]) == {"body", "body_and_jet_column"}
+    for name in ("smoke_ball", "smoke_cross"):
+        verify = subprocess.run([installed_executable("rerun"), "rrd", "verify", str(tmp_path / f"{name}.rrd")],
+                                check=False, capture_output=True, text=True, timeout=120)
+        assert verify.returncode == 0 and "1 file verified" in (verify.stdout + verify.stderr), verify.stdout + verify.stderr

@@ -21,6 +21,7 @@ from omegaconf import DictConfig, OmegaConf
 from fluidrl import app
 from fluidrl.bench.config import BenchConfig
 from fluidrl.solver.config import ConfigError, SolverConfig
+from fluidrl.solver.spec import BodySpec
 
 PRIMARY_CONFIGS: dict[str, Callable[[DictConfig], object]] = {"bench": app.bench_job}
 """Each primary config in conf/ and the app function that builds its job's typed objects."""
@@ -53,7 +54,7 @@ def test_primary_configs_are_the_yaml_files_at_the_top_of_conf() -> None:
 
 def test_every_group_option_is_composed_by_some_primary_config() -> None:
     """No YAML file in a group goes untested: each belongs to a group a primary config uses."""
-    groups = {g for name in PRIMARY_CONFIGS for g in _groups_used(name)}
+    groups = {g.split("@")[0] for name in PRIMARY_CONFIGS for g in _groups_used(name)}
     for folder in CONF.iterdir():
         if folder.is_dir() and folder.name not in ("hydra", "__pycache__"):
             yamls = [p.name for p in folder.iterdir() if p.name.endswith(".yaml")]
@@ -85,7 +86,21 @@ def test_solver_default_yaml_states_every_field_at_its_default() -> None:
 
 
 def test_bench_yaml_states_every_field_at_its_default() -> None:
-    assert _yaml_keys_and_values("bench.yaml")["bench"] == _defaults(BenchConfig)
+    defaults = _defaults(BenchConfig)
+    bodies = {key: defaults.pop(key) for key in ("ball", "cross")}   # composed from conf/body/
+    assert _yaml_keys_and_values("bench.yaml")["bench"] == defaults
+    bench = app.bench_config(_compose("bench").bench)
+    for key, body in bodies.items():
+        assert dataclasses.asdict(getattr(bench, key)) == body
+
+
+@pytest.mark.parametrize("option", ["ball", "cross"])
+def test_body_yaml_states_shape_constants_of_the_schema(option: str) -> None:
+    """conf/body/*.yaml set the shape, size, density and contact constants, not a run's initial state."""
+    data = _yaml_keys_and_values(f"body/{option}.yaml")
+    fields = {f.name for f in dataclasses.fields(BodySpec)}
+    assert set(data) <= fields and data["shape"] == option
+    assert not set(data) & {"position", "velocity", "angle", "angular_velocity"}
 
 
 def test_solver_defaults_are_the_papers_table_2() -> None:
@@ -111,6 +126,8 @@ def test_overrides_reach_the_typed_objects() -> None:
         ("bench.batch=0", r"^bench\.batch must be in \[1, 4096\], got 0$"),
         ("bench.warmup_steps=-1", r"^bench\.warmup_steps must be >= 0, got -1$"),
         ("bench.window_steps=0", r"^bench\.window_steps must be >= 1, got 0$"),
+        ("bench.ball.density_ratio=0", r"^bench\.ball\.density_ratio must be > 0, got 0\.0$"),
+        ("bench.cross.restitution=2", r"^bench\.cross\.restitution must be in \[0, 1\], got 2\.0$"),
     ],
 )
 def test_out_of_range_values_are_refused_naming_the_key(override: str, message: str) -> None:

@@ -11,6 +11,7 @@ from fluidrl.log.hdf5 import read_h5
 from fluidrl.solver import (
     BatchSolver,
     BlowUpError,
+    BodySpec,
     Boundary,
     ConfigError,
     Disk,
@@ -75,12 +76,19 @@ def test_bad_config_values_name_the_key():
 # ----------------------------------------------------------------------------------------------
 # exact linear algebra
 # ----------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("body", [False, True])
 @pytest.mark.parametrize("method", ["mgpcg", "mic0pcg"])
 @pytest.mark.parametrize("kind", ["closed", "open", "periodic"])
-def test_pcg_recovers_a_known_solution(method, kind):
-    """b = L q_true for a random q_true (mean-free where L is singular); PCG must return q_true."""
-    sim = BatchSolver(_small(24, pressure=PressureConfig(method=method, tol=1e-13, max_iter=2000)),
-                      _flow(kind, [Disk(0.5, 0.45, 0.2)]), 1)
+def test_pcg_recovers_a_known_solution(method, kind, body):
+    """b = A q_true for a random q_true (mean-free where A is singular); PCG must return q_true.
+    A = L, or with a coupled body L + J M^-1 J^T (its rank-3 term applied matrix-free)."""
+    flow = _flow(kind, [Disk(0.5, 0.45, 0.2)])
+    if body:
+        flow.body = BodySpec(shape="cross", arm_length=0.15, arm_width=0.08, density_ratio=0.7,
+                             position=[0.26, 0.77], angle=0.3)
+    sim = BatchSolver(_small(24, pressure=PressureConfig(method=method, tol=1e-13, max_iter=2000)), flow, 1)
+    nj = int(sim._nj[0])
+    assert (nj > 0) == body
     n = sim.nx
     rng = np.random.default_rng(3)
     q_true = np.zeros((n + 2, n + 2))
@@ -91,13 +99,15 @@ def test_pcg_recovers_a_known_solution(method, kind):
     pk.wrap_cell_ghosts(q_true, sim.periodic_x, sim.periodic_y, n, n)
     b = np.zeros_like(q_true)
     pk._laplacian_dot(q_true, b, sim._wx[0], sim._wy[0], n, n)
+    pk.lowrank_apply(q_true, b, sim._jcell[0], sim._jval[0], nj, sim._body_minv[0])
     b[~active] = 0.0
     q = np.zeros_like(q_true)
     work = [np.zeros_like(q_true) for _ in range(4)]
     its, res = pk.pcg_solve(q, b.copy(), *work, sim._wx[0], sim._wy[0], sim._dinv[0], sim._method, 1e-13, 2000,
                             sim._singular, sim._n_active[0], float(b.sum()), sim._lvl_b[0], sim._lvl_x[0],
                             sim._lvl_t[0], sim._lvl_wx[0], sim._lvl_wy[0], sim._lvl_dinv[0], sim._lnx, sim._lny,
-                            sim._coarse_inv[0], 0.8, 3, sim._prec[0], sim.periodic_x, sim.periodic_y)
+                            sim._coarse_inv[0], 0.8, 3, sim._prec[0], sim.periodic_x, sim.periodic_y,
+                            sim._jcell[0], sim._jval[0], nj, sim._body_minv[0])
     assert res <= 1e-13
     err = np.abs(q[active] - (q[active].mean() if sim._singular else 0.0) - q_true[active]).max()
     assert err <= 1e-8 * np.abs(q_true).max(), (its, err)

@@ -16,6 +16,7 @@ maccormack_clamp: true     # clamp MacCormack to the values around the backtrace
 pressure_split: trapezoidal  # trapezoidal: half the last pressure gradient before advection, half after (2nd order) | plain
 precision: float64         # field precision: float64 | float32 (CG vectors are always float64)
 gravity: 9.81              # m/s^2, acts on rigid bodies (the smoke itself is passive)
+buoyancy: reduced_gravity  # reduced_gravity: body feels g (1 - d_f/d_r), solved p is dynamic (open sides = ambient) | hydrostatic: gravity on the fluid too
 threads: 0                 # threads for batched stepping (0: all cores)
 
 pressure:                  # variational pressure projection (Batty et al. 2007)

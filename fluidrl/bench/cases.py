@@ -17,6 +17,7 @@ import numpy as np
 
 from fluidrl.solver import BatchSolver, Boundary, FlowSpec, JetSpec, SolverConfig
 from fluidrl.solver.solver import advect_passive
+from fluidrl.solver.spec import BodySpec
 
 REFERENCE_DIR = Path(__file__).resolve().parents[2].parent / "shared" / "reference"
 
@@ -175,3 +176,37 @@ def run_smoke_jet(sim: BatchSolver, steps: int, phase: np.ndarray | None = None)
     for _ in range(steps):
         drive_jet(sim, phase)
         sim.step(1)
+
+
+def smoke_body_flow(body: BodySpec, position=(2.5, 1.2), density: bool = True) -> FlowSpec:
+    """The smoke jet scene with a free body (a copy of ``body`` placed at ``position``)."""
+    flow = smoke_jet_flow(density=density)
+    flow.body = dataclasses.replace(body, position=list(position), velocity=[0.0, 0.0], angle=0.0,
+                                    angular_velocity=0.0)
+    flow.name = f"smoke_{body.shape}"
+    return flow
+
+
+def ball_on_jet(cfg: SolverConfig, body: BodySpec, t_end: float = 1.0, sample_dt: float = 0.02,
+                height: float = 1.8):
+    """A ball released ``height`` m up, above a floor jet that fires straight up under it: it
+    falls into the jet, which brakes it (the coupled benchmark's trajectory). Symmetric, so only
+    y moves. Returns (times, y) sampled every ``sample_dt`` and the wall time in s.
+
+    Beyond ~1 s, when the ball sinks towards the spout's source region, the trajectory depends
+    on dt more than on the grid (the force jet relaxes with a time constant equal to the paper's
+    dt, so its splitting error is O(dt / tau)); the benchmark stops before that."""
+    import time
+
+    sim = BatchSolver(cfg, smoke_body_flow(body, position=(0.5 * cfg.width, height), density=False), 1)
+    sim.jet_on[:] = 1.0
+    sim.jet_position[:] = 0.5 * cfg.width
+    per = max(1, round(sample_dt / cfg.dt))
+    ys, ts = [], []
+    t0 = time.perf_counter()
+    for k in range(round(t_end / cfg.dt)):
+        sim.step(1)
+        if (k + 1) % per == 0:
+            ys.append(float(sim.body_position[0, 1]))
+            ts.append(sim.time)
+    return np.array(ts), np.array(ys), time.perf_counter() - t0

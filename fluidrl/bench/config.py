@@ -11,9 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from fluidrl.solver.config import _check
+from fluidrl.solver.spec import BodySpec
 
 BENCH_MODES = ("quick", "full")
-BENCH_CASES = ("taylor_green", "cavity_re100", "cavity_re400", "smoke_jet")
+BENCH_CASES = ("taylor_green", "cavity_re100", "cavity_re400", "smoke_jet", "smoke_body")
 
 
 @dataclass
@@ -36,6 +37,10 @@ class BenchConfig:
     """Write a Rerun recording (.rrd) of the smoke jet scene into the output directory."""
     plot: bool = True
     """Write the run time against error plot (PNG) into the output directory."""
+    ball: BodySpec = field(default_factory=lambda: BodySpec(shape="ball"))
+    """The ball of the coupled case (conf/body/ball.yaml)."""
+    cross: BodySpec = field(default_factory=lambda: BodySpec(shape="cross"))
+    """The cross of the coupled case (conf/body/cross.yaml)."""
 
     def __post_init__(self) -> None:
         _check(self.mode in BENCH_MODES, "bench.mode", f"one of {BENCH_MODES}", self.mode)
@@ -47,3 +52,9 @@ class BenchConfig:
         _check(1 <= self.windows <= 1000, "bench.windows", "in [1, 1000]", self.windows)
         _check(self.window_steps >= 1, "bench.window_steps", ">= 1", self.window_steps)
         _check(1 <= self.batch <= 4096, "bench.batch", "in [1, 4096]", self.batch)
+        if isinstance(self.ball, dict):
+            self.ball = BodySpec(**self.ball)
+        if isinstance(self.cross, dict):
+            self.cross = BodySpec(**self.cross)
+        self.ball.validate("bench.ball")
+        self.cross.validate("bench.cross")

@@ -22,7 +22,7 @@ import numpy as np
 
 from fluidrl.bench import cases
 from fluidrl.bench.config import BenchConfig
-from fluidrl.solver import BatchSolver, SolverConfig
+from fluidrl.solver import BatchSolver, FlowSpec, SolverConfig
 
 
 def _variant(base: SolverConfig, **kw) -> SolverConfig:
@@ -222,31 +222,120 @@ def _case_smoke_jet(bench, solver, out, full):
             "stages_default": BatchSolver(solver, cases.smoke_jet_flow(), 1).stages}
 
 
-def _record(solver: SolverConfig, out: Path) -> None:
-    from fluidrl.log.rerun_log import RerunLogger
+def _record(solver: SolverConfig, out: Path, flow=None, name: str = "smoke_jet", steps: int = 150) -> None:
+    from fluidrl.log.rerun_log import RerunLogger, log_solver_frame
 
-    sim = BatchSolver(solver, cases.smoke_jet_flow(), 1)
-    with RerunLogger(out / "smoke_jet.rrd", application_id="fluidrl_bench") as log:
-        for k in range(150):
+    sim = BatchSolver(solver, flow if flow is not None else cases.smoke_jet_flow(), 1)
+    with RerunLogger(out / f"{name}.rrd", application_id="fluidrl_bench") as log:
+        for k in range(steps):
             cases.drive_jet(sim)
             sim.step(1)
             if k % 3 == 0:
                 log.set_step(sim.step_count, sim.time)
-                vel = sim.cell_velocity()[0]
-                log.field("speed", np.hypot(vel[..., 0], vel[..., 1]), cmap="magma")
-                log.field("vorticity", sim.vorticity()[0], cmap="RdBu_r")
-                log.field("density", sim.density[0], cmap="gray", vmin=0.0, vmax=1.0)
-                origins, dirs = sim.jet_geometry()
-                # drawn over the speed image, so in its pixel frame (row 0 at the top)
-                px = np.stack([origins[0][:, 0] / sim.dx, sim.ny - origins[0][:, 1] / sim.dx], axis=-1)
-                pv = np.stack([dirs[0][:, 0], -dirs[0][:, 1]], axis=-1) * (0.5 / sim.dx) * sim.jet_on[0][:, None]
-                log.arrows("fluid/speed/jets", px, pv)
-                log.scalar("solver/pressure_iterations", float(sim.pressure_iterations[0]))
-                log.scalar("solver/kinetic_energy", float(sim.weighted_kinetic_energy()[0]))
+                sim.diagnostics()
+                log_solver_frame(log, sim)
+
+
+def _time_free(sim: BatchSolver, bench: BenchConfig) -> float:
+    """Median steps/s of a simulation without a scripted jet (the adaptive-grid patch estimate)."""
+    sim.step(max(bench.warmup_steps, 1))
+    rates = []
+    for _ in range(bench.windows):
+        t0 = time.perf_counter()
+        sim.step(bench.window_steps)
+        rates.append(bench.window_steps / (time.perf_counter() - t0))
+    return statistics.median(rates)
+
+
+def _case_smoke_body(bench, solver, out, full):
+    """Two-way coupled smoke + body: trajectory error against a finer run, env-steps/s of the
+    paper's scene with ball and cross, and what an adaptive grid could at best save."""
+    t_end = 1.0
+    n0 = solver.nx
+    aspect = solver.ny / solver.nx
+    ref_n = 4 * n0 if full else 2 * n0
+
+    def grid(n, dt, tol=solver.pressure.tol, advection=solver.advection):
+        return _variant(solver, nx=n, ny=round(n * aspect), dt=dt, advection=advection, pressure={"tol": tol})
+
+    ref_cfg = grid(ref_n, solver.dt * n0 / ref_n, 1e-8)
+    t_ref, y_ref, _ = cases.ball_on_jet(ref_cfg, bench.ball, t_end)
+    ns = (n0 // 2, n0, 2 * n0) if full else (n0 // 2, n0)
+    rows = []
+    advections = ("semi_lagrangian", "maccormack") if full else (solver.advection,)
+    for adv, n in itertools.product(advections, ns):
+        for dt in sorted({solver.dt, solver.dt * n0 / n}, reverse=True):
+            cfg = grid(n, dt, advection=adv)
+            t, y, wall = cases.ball_on_jet(cfg, bench.ball, t_end)
+            err = float(np.abs(np.interp(t_ref, t, y) - y_ref).max())
+            rows.append({"config": f"{adv[:3]}/{n}x{round(n * aspect)}/dt{dt:g}", "n": n, "dt": dt, "advection": adv,
+                         "error": err,
+                         "error_over_radius": err / bench.ball.radius, "time": wall / t_end,
+                         "steps_per_s": round(t_end / dt) / wall})
+            print(f"  ball on jet {rows[-1]['config']:22s} max |y - y_ref| {err:.4f} m  {rows[-1]['steps_per_s']:.0f} steps/s",
+                  flush=True)
+    # env-steps/s of the scene with a moving, firing jet (single runs before any parallel one)
+    throughput = {}
+    for shape, body in (("ball", bench.ball), ("cross", bench.cross)):
+        sim = BatchSolver(solver, cases.smoke_body_flow(body), 1)
+        r = time_steps(sim, bench)
+        throughput[shape] = {"single_steps_per_s": r["steps_per_s"], "pressure_iterations": r["pressure_iterations"],
+                             "pressure_residual": r["pressure_residual"], "stages": sim.stages}
+        print(f"  smoke+{shape} {r['steps_per_s']:.0f} steps/s on one core, {r['pressure_iterations']:.1f} PCG it",
+              flush=True)
+    no_body = time_steps(BatchSolver(solver, cases.smoke_jet_flow(), 1), bench)["steps_per_s"]
+    # adaptive grid (Zhu et al. 2013; paper Fig. 3) at best: the whole domain at half resolution
+    # plus a fine patch, both as plain uniform solves, ignoring the coupling between them
+    coarse = time_steps(BatchSolver(grid(n0 // 2, solver.dt), cases.smoke_body_flow(bench.ball), 1), bench)["steps_per_s"]
+    dx = solver.dx
+    patches = {}
+    for name, (w, h) in {"body": (4 * bench.ball.radius, 4 * bench.ball.radius),
+                         "body_and_jet_column": (4 * bench.ball.radius, 8 * bench.ball.radius)}.items():
+        nxp, nyp = round(w / dx), round(h / dx)
+        pcfg = _variant(solver, nx=nxp, ny=nyp, width=nxp * dx, height=nyp * dx)
+        pbody = dataclasses.replace(bench.ball, position=[0.5 * nxp * dx, 0.5 * nyp * dx])
+        rate = _time_free(BatchSolver(pcfg, FlowSpec(body=pbody, name="patch"), 1), bench)
+        uniform = throughput["ball"]["single_steps_per_s"]
+        patches[name] = {"cells": f"{nxp}x{nyp}", "fraction_of_domain": nxp * nyp / (solver.nx * solver.ny),
+                         "patch_steps_per_s": rate,
+                         "best_case_speedup": (1.0 / uniform) / (1.0 / coarse + 1.0 / rate)}
+    # where the flow is active (faster than 10 % of the jet speed) in the paper's scene with the
+    # scripted jet: what a fine region must cover if the jet that carries the control is resolved
+    sim = BatchSolver(solver, cases.smoke_body_flow(bench.ball), 1)
+    speed = sim.flow.jets[0].speed
+    shares = []
+    for k in range(400):
+        cases.drive_jet(sim)
+        sim.step(1)
+        if k >= 100 and k % 10 == 0:
+            vel = sim.cell_velocity()[0]
+            shares.append(float((np.hypot(vel[..., 0], vel[..., 1]) > 0.1 * speed).mean()))
+    uniform = throughput["ball"]["single_steps_per_s"]
+    active = {"median_fraction": float(np.median(shares)), "p90_fraction": float(np.percentile(shares, 90))}
+    for key in ("median", "p90"):
+        # fine cells at the uniform grid's cost per cell (the patches above run at about that rate)
+        active[f"best_case_speedup_{key}"] = 1.0 / (uniform / coarse + active[f"{key}_fraction"])
+    adaptive = {"uniform_steps_per_s": uniform, "coarse_steps_per_s": coarse,
+                "coarse_grid": f"{n0 // 2}x{round(n0 // 2 * aspect)}", "patches": patches, "active_flow": active}
+    # batched, both shapes
+    for shape, body in (("ball", bench.ball), ("cross", bench.cross)):
+        simb = BatchSolver(solver, cases.smoke_body_flow(body), bench.batch)
+        many = time_steps(simb, bench, np.linspace(0.0, 3.0, bench.batch, endpoint=False))
+        single = throughput[shape]["single_steps_per_s"]
+        throughput[shape].update(batch=bench.batch, threads=numba.get_num_threads(),
+                                 aggregate_env_steps_per_s=many["steps_per_s"] * bench.batch,
+                                 aggregate_over_single=many["steps_per_s"] * bench.batch / single)
+    if bench.record:
+        _record(solver, out, cases.smoke_body_flow(bench.ball), "smoke_ball", 200)
+        _record(solver, out, cases.smoke_body_flow(bench.cross), "smoke_cross", 200)
+    return {"metric": f"max |y - y_ref| (m) of a ball on a jet over {t_end} s vs {ref_n}x{round(ref_n * aspect)}, "
+                      f"dt {ref_cfg.dt:g}, tol 1e-8",
+            "time_unit": "s per simulated s", "rows": rows, "throughput": throughput,
+            "no_body_steps_per_s": no_body, "adaptive_grid": adaptive}
 
 
 CASES = {"taylor_green": _case_taylor_green, "cavity_re100": _case_cavity(100), "cavity_re400": _case_cavity(400),
-         "smoke_jet": _case_smoke_jet}
+         "smoke_jet": _case_smoke_jet, "smoke_body": _case_smoke_body}
 
 
 # ----------------------------------------------------------------------------------------------
@@ -275,6 +364,23 @@ def _print_table(results: dict) -> None:
                           f"in aggregate ({b['aggregate_over_single']:.2f}x)")
             for name, f in res["features"].items():
                 console.print(f"  {name}: {f['steps_per_s']:.0f} steps/s ({f['ratio_to_default']:.2f}x the default)")
+        if "throughput" in res:
+            for shape, t in res["throughput"].items():
+                console.print(f"smoke+{shape}: one simulation {t['single_steps_per_s']:.0f} steps/s on one core "
+                              f"({t['pressure_iterations']:.1f} PCG it); batch of {t['batch']} on {t['threads']} threads: "
+                              f"{t['aggregate_env_steps_per_s']:.0f} env-steps/s in aggregate "
+                              f"({t['aggregate_over_single']:.2f}x); no body: {res['no_body_steps_per_s']:.0f} steps/s")
+            a = res["adaptive_grid"]
+            console.print(f"adaptive grid at best: uniform {a['uniform_steps_per_s']:.0f} steps/s; "
+                          f"coarse {a['coarse_grid']} {a['coarse_steps_per_s']:.0f} steps/s")
+            for name, p in a["patches"].items():
+                console.print(f"  + fine patch '{name}' {p['cells']} ({100 * p['fraction_of_domain']:.0f} % of the domain, "
+                              f"{p['patch_steps_per_s']:.0f} steps/s alone): best-case speed-up {p['best_case_speedup']:.2f}x")
+            f = a["active_flow"]
+            console.print(f"  + fine cells wherever the flow is faster than 10 % of the jet speed "
+                          f"({100 * f['median_fraction']:.0f} % of the domain, median; {100 * f['p90_fraction']:.0f} % at the "
+                          f"90th percentile): best-case speed-up {f['best_case_speedup_median']:.2f}x "
+                          f"({f['best_case_speedup_p90']:.2f}x)")
 
 
 def _plot(results: dict, path: Path) -> None:

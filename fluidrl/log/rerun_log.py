@@ -158,3 +158,64 @@ class RerunLogger:
             table = matplotlib.colormaps[cmap](np.linspace(0.0, 1.0, 256))[:, :3]
             self._luts[cmap] = np.round(table * 255.0).astype(np.uint8)
         return self._luts[cmap]
+
+
+def log_solver_frame(log: RerunLogger, sim, member: int = 0, image: str = "speed") -> None:
+    """Log one frame of a simulation: the speed, vorticity (and smoke density) fields, the jets
+    and, if there is one, the body (outline, velocity, pressure force and torque).
+
+    Overlays are drawn in the pixel frame of the field images (x right in cells, row 0 at the
+    top), under ``fluid/<image>/...``, so the viewer stacks them on the speed image.
+
+    Args:
+        log: An open logger (call ``set_step`` first).
+        sim: A :class:`fluidrl.solver.BatchSolver` (read only).
+        member: Which simulation of the batch.
+        image: The field the overlays are drawn on.
+    """
+    b, dx, ny = member, sim.dx, sim.ny
+
+    def pix(xy):
+        xy = np.asarray(xy, float)
+        return np.stack([xy[..., 0] / dx, ny - xy[..., 1] / dx], axis=-1)
+
+    def pvec(v, scale):
+        v = np.asarray(v, float)
+        return np.stack([v[..., 0], -v[..., 1]], axis=-1) * (scale / dx)
+
+    vel = sim.cell_velocity()[b]
+    log.field("speed", np.hypot(vel[..., 0], vel[..., 1]), cmap="magma")
+    log.field("vorticity", sim.vorticity()[b], cmap="RdBu_r")
+    if sim.flow.density:
+        log.field("density", sim.density[b], cmap="gray", vmin=0.0, vmax=1.0)
+    if sim.flow.jets:
+        origins, dirs = sim.jet_geometry()
+        log.arrows(f"fluid/{image}/jets", pix(origins[b]), pvec(dirs[b], 0.5) * sim.jet_on[b][:, None],
+                   colors=[230, 60, 40])
+        log.scalar("jets/on", float(sim.jet_on[b].max()))
+    log.scalar("solver/pressure_iterations", float(sim.pressure_iterations[b]))
+    log.scalar("solver/kinetic_energy", float(sim.kinetic_energy[b]))
+    if sim.flow.body is None:
+        return
+    centre = sim.body_position[b]
+    log.lines(f"fluid/{image}/body/outline", [pix(sim.body_outline()[b])], colors=[80, 200, 255])
+    log.arrows(f"fluid/{image}/body/velocity", pix(centre)[None], pvec(sim.body_velocity[b], 0.2)[None],
+               colors=[80, 255, 120])
+    force = sim.body_force[b]
+    weight = sim.flow.body.density_ratio * sim.flow.body.area * sim.config.gravity
+    log.arrows(f"fluid/{image}/body/pressure_force", pix(centre)[None], pvec(force[:2] / weight, 0.5)[None],
+               colors=[255, 220, 60])
+    # torque: a tangential arrow at the top of the body, pointing the way it turns the body
+    reach = sim.flow.body.bounding_radius
+    top = centre + np.array([0.0, reach])
+    log.arrows(f"fluid/{image}/body/torque", pix(top)[None],
+               pvec(np.array([-force[2] / (weight * reach), 0.0]), 0.5)[None], colors=[255, 120, 220])
+    log.scalar("body/x", float(centre[0]))
+    log.scalar("body/y", float(centre[1]))
+    log.scalar("body/angle", float(sim.body_angle[b]))
+    log.scalar("body/force_x", float(force[0]))
+    log.scalar("body/force_y", float(force[1]))
+    log.scalar("body/torque", float(force[2]))
+    for k, name in enumerate(sim.contact_targets):
+        if sim.contact_touched[b, k]:
+            log.scalar(f"body/contact/{name}", float(sim.contact_impulse[b, k]))

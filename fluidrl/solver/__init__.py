@@ -49,12 +49,13 @@ from fluidrl.solver.config import (
     ViscosityConfig,
 )
 from fluidrl.solver.solver import BatchSolver, BlowUpError, advect_passive
-from fluidrl.solver.spec import Boundary, Box, Disk, FlowSpec, JetSpec
+from fluidrl.solver.spec import BodySpec, Boundary, Box, Disk, FlowSpec, JetSpec
 
 __all__ = [
     "BatchSolver",
     "BlowUpError",
     "BlowupConfig",
+    "BodySpec",
     "Boundary",
     "Box",
     "ConfigError",

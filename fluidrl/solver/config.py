@@ -19,6 +19,7 @@ PRESSURE_SPLITS = ("trapezoidal", "plain")
 BOUNDARY_KINDS = ("wall", "open", "periodic")
 SIDES = ("left", "right", "bottom", "top")
 JET_MODELS = ("force", "inflow")
+BUOYANCY_MODES = ("reduced_gravity", "hydrostatic")
 
 
 class ConfigError(ValueError):
@@ -124,6 +125,12 @@ class SolverConfig:
     """Field precision; CG vectors are always float64."""
     gravity: float = 9.81
     """m/s^2, acts on rigid bodies (smoke itself is passive)."""
+    buoyancy: str = "reduced_gravity"
+    """How gravity meets a fluid of uniform density. reduced_gravity: the hydrostatic pressure
+    is taken out analytically, so a body feels g (1 - d_f / d_r) and the solved pressure is the
+    dynamic part (what an open side's p = 0 means for an ambient atmosphere); hydrostatic: gravity
+    acts on the fluid too and the solve carries the hydrostatic pressure (exact discrete balance
+    through the per-axis masses; needs a wall floor)."""
     threads: int = 0
     """Threads for batched stepping (0: all cores)."""
     pressure: PressureConfig = field(default_factory=PressureConfig)
@@ -140,6 +147,7 @@ class SolverConfig:
         _check(self.pressure_split in PRESSURE_SPLITS, "solver.pressure_split", f"one of {PRESSURE_SPLITS}", self.pressure_split)
         _check(self.precision in PRECISIONS, "solver.precision", f"one of {PRECISIONS}", self.precision)
         _check(self.gravity >= 0.0, "solver.gravity", ">= 0 m/s^2", self.gravity)
+        _check(self.buoyancy in BUOYANCY_MODES, "solver.buoyancy", f"one of {BUOYANCY_MODES}", self.buoyancy)
         _check(self.threads >= 0, "solver.threads", ">= 0", self.threads)
         dx, dy = self.width / self.nx, self.height / self.ny
         _check(abs(dx - dy) <= 1e-9 * dx, "solver.height", f"height/ny == width/nx (square cells, {self.ny * dx:g} m)", self.height)

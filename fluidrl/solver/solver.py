@@ -20,8 +20,9 @@ from fluidrl.solver.kernels import BOUNDARY_OPEN, BOUNDARY_PERIODIC, BOUNDARY_WA
 from fluidrl.solver.kernels import advection as ak
 from fluidrl.solver.kernels import boundary as bk
 from fluidrl.solver.kernels import pressure as pk
+from fluidrl.solver.kernels import rigid as rk
 from fluidrl.solver.kernels import step as sk
-from fluidrl.solver.spec import SIDES, FlowSpec
+from fluidrl.solver.spec import SIDES, Box, FlowSpec
 
 _KIND_CODES = {"wall": BOUNDARY_WALL, "open": BOUNDARY_OPEN, "periodic": BOUNDARY_PERIODIC}
 _SIDE_CODES = {name: k for k, name in enumerate(SIDES)}
@@ -75,6 +76,7 @@ class BatchSolver:
         self._scheme = 0 if config.advection == "semi_lagrangian" else 1
         self._allocate()
         self._build_pressure_operator()
+        self._allocate_body()
         self._fill_ghosts()
 
     # ------------------------------------------------------------------------------------------
@@ -93,7 +95,14 @@ class BatchSolver:
             stages.append("jets")
         if self.config.viscosity.nu > 0.0:
             stages.append("viscosity")
-        stages.append("project")
+        if self.flow.body is not None and self.config.buoyancy == "hydrostatic":
+            stages.append("fluid_gravity")
+        if self.flow.body is not None:
+            stages.append("rigid_body_predict")
+            stages.append("project_coupled")
+            stages.append("rigid_body_advance")
+        else:
+            stages.append("project")
         stages.append("diagnostics")
         return stages
 
@@ -208,6 +217,114 @@ class BatchSolver:
         for b in range(B):
             self._setup_member(b)
 
+    def _allocate_body(self) -> None:
+        """Body state, coupling and contact arrays; (B, 1, ...) placeholders without a body."""
+        B, nx, ny, dx = self.batch, self.nx, self.ny, self.dx
+        body = self.flow.body
+        obstacles = self.flow.obstacles
+        self.contact_targets = self.flow.contact_targets
+        nt = len(self.contact_targets)
+        self.body_state = np.zeros((B, 6))
+        """(B, 6): centre x, y (m), angle (rad), velocity x, y (m/s), angular velocity (rad/s)."""
+        self.body_force = np.zeros((B, 3))
+        """(B, 3): pressure force x, y and torque of the last solve, N/m and N (per m of depth, unit fluid density)."""
+        self.body_mass = np.ones((B, 5))
+        self.contact_touched = np.zeros((B, nt))
+        """(B, targets): 1 where the body touched that target during the last step."""
+        self.contact_impulse = np.zeros((B, nt))
+        """(B, targets): normal contact impulse per unit body mass of the last step, m/s."""
+        self.contact_approach = np.zeros((B, nt))
+        """(B, targets): largest approach (normal) speed of the last step, m/s."""
+        self.body_substeps = np.zeros(B, dtype=np.int64)
+        self._obs_kind = np.array([rk.OBSTACLE_BOX if isinstance(o, Box) else rk.OBSTACLE_DISK for o in obstacles],
+                                  dtype=np.int64)
+        self._obs_geo = np.zeros((len(obstacles), 4))
+        for k, o in enumerate(obstacles):
+            self._obs_geo[k] = (o.x0, o.y0, o.x1, o.y1) if isinstance(o, Box) else (o.cx, o.cy, o.radius, 0.0)
+        self._mirror = np.zeros(nt)
+        self._body_param = np.zeros(rk.NPARAM)
+        if body is None:
+            self._sx = np.zeros((B, 1, 1))
+            self._sy = np.zeros((B, 1, 1))
+            self._wxs = np.zeros((1, 1))
+            self._wys = np.zeros((1, 1))
+            self._bbox = np.zeros((B, 4), dtype=np.int64)
+            self._jcell = np.zeros((B, 1, 2), dtype=np.int64)
+            self._jval = np.zeros((B, 1, 3))
+            self._cpts = np.zeros((B, 1, 6))
+        else:
+            rb = body.bounding_radius
+            span = 2.0 * rb / dx + 6.0
+            if (self.periodic_x and span > nx) or (self.periodic_y and span > ny):
+                raise ConfigError(f"scene.body: a body {2 * rb:g} m across does not fit a periodic domain of "
+                                  f"{nx} x {ny} cells of {dx:g} m with room to spare")
+            if self.config.buoyancy == "hydrostatic" and self.config.pressure_split != "plain":
+                # the split moves half the pressure gradient through advection; a hydrostatic
+                # gradient is large and ends at the body's faces, and advecting that step feeds a
+                # slowly growing spurious flow (measured: 3e-7 -> 9e-3 m/s over 1000 steps)
+                raise ConfigError("solver.pressure_split must be plain when solver.buoyancy is hydrostatic "
+                                  f"and the flow has a body, got {self.config.pressure_split!r}")
+            if self.periodic_y and self.config.buoyancy == "hydrostatic":
+                raise ConfigError("solver.buoyancy must be reduced_gravity when the domain is periodic in y "
+                                  "(hydrostatic gravity needs a floor), got 'hydrostatic'")
+            thick = [body.half_thickness]
+            for o in obstacles:
+                thick.append(min(abs(o.x1 - o.x0), abs(o.y1 - o.y0)) / 2 if isinstance(o, Box) else o.radius)
+            g, ratio, dt = self.config.gravity, body.density_ratio, self.dt
+            hydro = self.config.buoyancy == "hydrostatic"
+            P = self._body_param
+            P[rk.P_SHAPE] = rk.SHAPE_BALL if body.shape == "ball" else rk.SHAPE_CROSS
+            P[rk.P_RADIUS] = body.radius
+            P[rk.P_HALF_LENGTH] = body.arm_length
+            P[rk.P_HALF_WIDTH] = 0.5 * body.arm_width
+            P[rk.P_RATIO] = ratio
+            P[rk.P_RESTITUTION] = body.restitution
+            P[rk.P_FRICTION] = body.friction
+            P[rk.P_REST_SPEED] = body.rest_speed
+            P[rk.P_I_OVER_M] = body.inertia_per_mass
+            P[rk.P_BOUND] = rb
+            P[rk.P_THICK] = max(min(thick), 0.25 * dx)
+            P[rk.P_GRAVITY_STEP] = -g * dt if hydro else -g * dt * (1.0 - 1.0 / ratio)
+            P[rk.P_SLOP] = 0.01 * dx
+            P[rk.P_MARGIN] = 0.05 * dx
+            P[rk.P_AREA] = body.area
+            self._buoyancy_g = 0.0 if hydro else g
+            for side in body.mirror_sides:
+                self._mirror[SIDES.index(side)] = 1.0
+            self._sx = np.zeros((B, ny + 2, nx + 2))
+            self._sy = np.zeros((B, ny + 2, nx + 2))
+            self._wxs = self._wx[0].copy()
+            self._wys = self._wy[0].copy()
+            self._bbox = np.zeros((B, 4), dtype=np.int64)
+            self._bbox[:, 1] = -1
+            side_cells = int(np.ceil(2.0 * rb / dx)) + 4
+            self._jcell = np.zeros((B, side_cells * side_cells, 2), dtype=np.int64)
+            self._jval = np.zeros((B, side_cells * side_cells, 3))
+            self._cpts = np.zeros((B, rk.MAX_CONTACTS, 6))
+            self.body_state[:, 0:2] = body.position
+            self.body_state[:, 2] = body.angle
+            self.body_state[:, 3:5] = body.velocity
+            self.body_state[:, 5] = body.angular_velocity
+        self._nj = np.zeros(B, dtype=np.int64)
+        self._body_minv = np.ones((B, 3))
+        if body is None:
+            self._buoyancy_g = 0.0
+        else:
+            self._rasterise_body()
+
+    def _rasterise_body(self) -> None:
+        """Fractions, weights, masses and the J list at the current body state (each step does
+        this itself; here so that weights, masses and energies are right before the first step)."""
+        for b in range(self.batch):
+            nj, n_act = rk.prepare_body(self.body_state[b], self._body_param, self._sx[b], self._sy[b], self._wx[b],
+                                        self._wy[b], self._wxs, self._wys, self._us_u[b], self._us_v[b], self._bbox[b],
+                                        self.body_mass[b], self._body_minv[b], self._dinv[b], self._lvl_wx[b],
+                                        self._lvl_wy[b], self._lvl_dinv[b], self._lnx, self._lny, self._method,
+                                        self._prec[b], self.config.pressure.mic_tau, self._jcell[b], self._jval[b],
+                                        self.dx, self.nx, self.ny, self.periodic_x, self.periodic_y)
+            self._nj[b] = nj
+            self._n_active[b] = n_act
+
     def _setup_member(self, b: int) -> None:
         nx, ny = self.nx, self.ny
         pk.inverse_diagonal(self._wx[b], self._wy[b], self._dinv[b], nx, ny)
@@ -274,7 +391,9 @@ class BatchSolver:
                    self.dt, self.dx, self.nx, self.ny, nxu, nyv,
                    self.injected_energy, self.pressure_iterations, self.pressure_residual,
                    self.viscosity_iterations, self.viscosity_residual, self.kinetic_energy, self.max_speed,
-                   self._finite)
+                   self._finite, *self._body_args(),
+                   self._obs_kind, self._obs_geo, self._mirror, self._cpts, self.contact_impulse,
+                   self.contact_approach, self.contact_touched, self.body_substeps)
             self._u, self._u_new = self._u_new, self._u
             self._v, self._v_new = self._v_new, self._v
             if "advect_density" in st:
@@ -284,6 +403,12 @@ class BatchSolver:
             if check:
                 self._check_blowup()
 
+    def _body_args(self) -> tuple:
+        fluid_g = self.config.gravity * self.dt if "fluid_gravity" in self.stages else 0.0
+        return (self.flow.body is not None, fluid_g, self._buoyancy_g, self.config.pressure.mic_tau,
+                self.body_state, self._body_param, self._sx, self._sy, self._wxs, self._wys, self._bbox,
+                self._jcell, self._jval, self._nj, self.body_mass, self._body_minv, self.body_force)
+
     def _project(self) -> None:
         pc = self.config.pressure
         self._k(sk.project_batch)(self._u, self._v, self._us_u, self._us_v, self._wx, self._wy, self._dinv, self._q,
@@ -292,7 +417,7 @@ class BatchSolver:
                                   self._lvl_t, self._lvl_wx, self._lvl_wy, self._lvl_dinv, self._lnx, self._lny,
                                   self._coarse_inv, pc.mg_omega, pc.mg_sweeps, self._prec, self.kinds,
                                   self._tang, self._tmask, self.pressure_iterations, self.pressure_residual,
-                                  self.nx, self.ny)
+                                  self.nx, self.ny, self.dx, self.dt, *(a for k, a in enumerate(self._body_args()) if k != 1))
 
     def project(self) -> None:
         """Make the current velocity divergence-free (one projection, no time advance).
@@ -313,11 +438,12 @@ class BatchSolver:
 
     def _check_blowup(self) -> None:
         bound = self.config.blowup.max_kinetic_energy
-        bad = np.flatnonzero(~self._finite | ~(self.kinetic_energy <= bound))
+        finite = self._finite & np.isfinite(self.body_state).all(axis=1)
+        bad = np.flatnonzero(~finite | ~(self.kinetic_energy <= bound))
         if bad.size == 0:
             return
         b = int(bad[0])
-        what = ("non-finite fields" if not self._finite[b]
+        what = ("non-finite fields" if not finite[b]
                 else f"kinetic energy {self.kinetic_energy[b]:.3e} above solver.blowup.max_kinetic_energy={bound:g}")
         path = self.dump_state(Path(self.config.blowup.dump_dir) / f"blowup_{self.flow.name}_step{self.step_count}.h5",
                                reason=what)
@@ -334,6 +460,8 @@ class BatchSolver:
                   "kinetic_energy": self.kinetic_energy}
         if self.flow.density:
             arrays["density"] = self._c
+        if self.flow.body is not None:
+            arrays.update(body_state=self.body_state, body_force=self.body_force, body_sx=self._sx, body_sy=self._sy)
         attrs = {"scene": self.flow.name, "step": self.step_count, "time": self.time, "reason": reason,
                  "config": repr(self.config), "flow": repr(self.flow)}
         Path(path).parent.mkdir(parents=True, exist_ok=True)
@@ -416,6 +544,81 @@ class BatchSolver:
         """Kinetic energy per simulation in the face-weight norm, (B,), J/m at unit density."""
         self.diagnostics()
         return self.kinetic_energy.copy()
+
+    # ------------------------------------------------------------------------------------------
+    # the rigid body
+    # ------------------------------------------------------------------------------------------
+    @property
+    def body_position(self) -> np.ndarray:
+        """(B, 2) body centre, m (a view: writing it moves the body before the next step)."""
+        return self.body_state[:, 0:2]
+
+    @property
+    def body_angle(self) -> np.ndarray:
+        return self.body_state[:, 2]
+
+    @property
+    def body_velocity(self) -> np.ndarray:
+        """(B, 2) m/s (a view)."""
+        return self.body_state[:, 3:5]
+
+    @property
+    def body_angular_velocity(self) -> np.ndarray:
+        return self.body_state[:, 5]
+
+    def body_momentum(self) -> np.ndarray:
+        """(B, 2) body momentum with the per-axis effective masses of the last solve, in the units
+        of :meth:`fluid_momentum` (kg m/s per m of depth at unit fluid density)."""
+        return self.body_mass[:, 0:2] * self.body_state[:, 3:5] * self.dx**2
+
+    def fluid_momentum(self) -> np.ndarray:
+        """(B, 2) fluid momentum sum_f w_f u_f dx^2 over distinct faces (unit fluid density)."""
+        nxu = self.nx if self.periodic_x else self.nx + 1
+        nyv = self.ny if self.periodic_y else self.ny + 1
+        px = (self.face_weight_x[:, :, :nxu] * self.u[:, :, :nxu]).sum(axis=(1, 2))
+        py = (self.face_weight_y[:, :nyv, :] * self.v[:, :nyv, :]).sum(axis=(1, 2))
+        return np.stack([px, py], axis=1) * self.dx**2
+
+    def body_energy(self) -> np.ndarray:
+        """(B,) body kinetic energy plus its potential energy above y = 0 under the net weight
+        (gravity minus buoyancy), J per m of depth at unit fluid density."""
+        body = self.flow.body
+        if body is None:
+            return np.zeros(self.batch)
+        m = body.density_ratio * body.area
+        v = self.body_state[:, 3:5]
+        ke = 0.5 * m * (v**2).sum(axis=1) + 0.5 * m * body.inertia_per_mass * self.body_state[:, 5] ** 2
+        return ke + (m - body.area) * self.config.gravity * self.body_state[:, 1]
+
+    def effective_body_energy(self) -> np.ndarray:
+        """(B,) body energy in the masses the coupled solve uses (the per-axis effective masses
+        of the last solve): kinetic plus the net weight's potential above y = 0, J per m of depth
+        at unit fluid density. The energy that the coupled projection cannot increase."""
+        body = self.flow.body
+        if body is None:
+            return np.zeros(self.batch)
+        m, v = self.body_mass, self.body_state
+        ke = 0.5 * (m[:, 0] * v[:, 3] ** 2 + m[:, 1] * v[:, 4] ** 2 + m[:, 2] * v[:, 5] ** 2)
+        pe = m[:, 1] * (1.0 - 1.0 / body.density_ratio) * self.config.gravity * v[:, 1]
+        return (ke + pe) * self.dx**2
+
+    def body_outline(self, n: int = 64) -> np.ndarray:
+        """(B, n + 1, 2) closed outline of the body in world metres (for drawing)."""
+        body = self.flow.body
+        if body is None:
+            raise AttributeError("this flow has no body (FlowSpec.body is None)")
+        if body.shape == "ball":
+            t = np.linspace(0.0, 2.0 * np.pi, n + 1)
+            local = body.radius * np.stack([np.cos(t), np.sin(t)], axis=1)
+        else:
+            a, w = body.arm_length, 0.5 * body.arm_width
+            local = np.array([[a, -w], [a, w], [w, w], [w, a], [-w, a], [-w, w], [-a, w], [-a, -w],
+                              [-w, -w], [-w, -a], [w, -a], [w, -w], [a, -w]])
+        th = self.body_state[:, 2]
+        c, s_ = np.cos(th)[:, None], np.sin(th)[:, None]
+        x = c * local[None, :, 0] - s_ * local[None, :, 1] + self.body_state[:, 0:1]
+        y = s_ * local[None, :, 0] + c * local[None, :, 1] + self.body_state[:, 1:2]
+        return np.stack([x, y], axis=-1)
 
     def jet_geometry(self):
         """Spout centres (B, J, 2) and unit directions (B, J, 2) in world metres (for drawing)."""

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from fluidrl.solver.config import BOUNDARY_KINDS, JET_MODELS, SIDES, ConfigError, _check
 
 
@@ -41,6 +43,8 @@ class Box:
     y0: float
     x1: float
     y1: float
+    name: str = ""
+    """Names the obstacle in contact events ("board", "pad3"); default "obstacle<k>"."""
 
 
 @dataclass
@@ -50,6 +54,93 @@ class Disk:
     cx: float
     cy: float
     radius: float
+    name: str = ""
+    """Names the obstacle in contact events; default "obstacle<k>"."""
+
+
+BODY_SHAPES = ("ball", "cross")
+
+
+@dataclass
+class BodySpec:
+    """A free rigid body moved only by the fluid's pressure, gravity and its contacts.
+
+    Size and density are the scene's (``conf/body/*.yaml`` documents the chosen values); the
+    initial state is run-time state of the solver (``BatchSolver.body_state``), set from
+    ``position`` etc. at construction.
+    """
+
+    shape: str = "ball"
+    """ball or cross (two perpendicular bars of equal length)."""
+    radius: float = 0.25
+    """Ball radius R, m."""
+    arm_length: float = 0.4
+    """Cross: distance from the centre to a bar's tip, m."""
+    arm_width: float = 0.16
+    """Cross: full width of a bar, m."""
+    density_ratio: float = 1.5
+    """d_r / d_f (paper Table 2: 1.5; Table 4: 1.2)."""
+    restitution: float = 0.5
+    """Normal velocity kept (reversed) after an impact faster than rest_speed."""
+    friction: float = 0.2
+    """Coulomb friction coefficient of contacts."""
+    rest_speed: float = 0.25
+    """Impacts slower than this (m/s) are inelastic, so a resting body does not jitter."""
+    mirror_sides: list[str] = field(default_factory=list)
+    """Sides whose contact reflects the normal velocity exactly, without friction (the
+    competitive game's ceiling)."""
+    position: list[float] = field(default_factory=lambda: [2.5, 1.5])
+    """Initial centre (x, y), m."""
+    angle: float = 0.0
+    """Initial angle, rad (counter-clockwise)."""
+    velocity: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    """Initial velocity, m/s."""
+    angular_velocity: float = 0.0
+    """Initial angular velocity, rad/s (counter-clockwise)."""
+
+    def validate(self, key: str = "scene.body") -> None:
+        _check(self.shape in BODY_SHAPES, f"{key}.shape", f"one of {BODY_SHAPES}", self.shape)
+        _check(self.radius > 0.0, f"{key}.radius", "> 0 m", self.radius)
+        _check(self.arm_length > 0.0, f"{key}.arm_length", "> 0 m", self.arm_length)
+        _check(0.0 < self.arm_width < 2.0 * self.arm_length, f"{key}.arm_width",
+               f"in (0, 2 arm_length = {2 * self.arm_length:g}) m", self.arm_width)
+        _check(self.density_ratio > 0.0, f"{key}.density_ratio", "> 0", self.density_ratio)
+        _check(0.0 <= self.restitution <= 1.0, f"{key}.restitution", "in [0, 1]", self.restitution)
+        _check(self.friction >= 0.0, f"{key}.friction", ">= 0", self.friction)
+        _check(self.rest_speed >= 0.0, f"{key}.rest_speed", ">= 0 m/s", self.rest_speed)
+        for k, side in enumerate(self.mirror_sides):
+            _check(side in SIDES, f"{key}.mirror_sides[{k}]", f"one of {SIDES}", side)
+        _check(len(self.position) == 2, f"{key}.position", "a list [x, y] in m", self.position)
+        _check(len(self.velocity) == 2, f"{key}.velocity", "a list [vx, vy] in m/s", self.velocity)
+
+    @property
+    def bounding_radius(self) -> float:
+        if self.shape == "ball":
+            return self.radius
+        return float(np.hypot(self.arm_length, 0.5 * self.arm_width))
+
+    @property
+    def half_thickness(self) -> float:
+        return self.radius if self.shape == "ball" else 0.5 * self.arm_width
+
+    @property
+    def area(self) -> float:
+        """Exact area, m^2."""
+        if self.shape == "ball":
+            return float(np.pi * self.radius**2)
+        L, w = 2.0 * self.arm_length, self.arm_width
+        return 2.0 * L * w - w * w
+
+    @property
+    def inertia_per_mass(self) -> float:
+        """Moment of inertia about the centre divided by the mass, m^2."""
+        if self.shape == "ball":
+            return 0.5 * self.radius**2
+        L, w = 2.0 * self.arm_length, self.arm_width
+        # two bars (each L x w, I = A (L^2 + w^2) / 12) minus the doubly counted centre square
+        bar, sq = L * w, w * w
+        inertia = 2.0 * bar * (L * L + w * w) / 12.0 - sq * (2.0 * w * w) / 12.0
+        return inertia / self.area
 
 
 @dataclass
@@ -94,6 +185,8 @@ class FlowSpec:
     """Static solids: a list of Box and Disk."""
     jets: list = field(default_factory=list)
     """A list of JetSpec."""
+    body: BodySpec | None = None
+    """The free rigid body, if any (two-way coupled)."""
     density: bool = False
     """Carry a passive smoke density (only when something reads it: a jet emits it, a logger shows it)."""
     name: str = "flow"
@@ -116,6 +209,13 @@ class FlowSpec:
         for k, ob in enumerate(self.obstacles):
             if not isinstance(ob, (Box, Disk)):
                 raise ConfigError(f"scene.obstacles[{k}] must be a Box or a Disk, got {type(ob).__name__}")
+        if self.body is not None:
+            self.body.validate()
+
+    @property
+    def contact_targets(self) -> list[str]:
+        """Names of what a body can touch, in the order of the contact event arrays."""
+        return list(SIDES) + [ob.name or f"obstacle{k}" for k, ob in enumerate(self.obstacles)]
 
     @property
     def periodic_x(self) -> bool:

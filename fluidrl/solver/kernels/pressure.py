@@ -270,6 +270,26 @@ def _laplacian_dot(p, ap, wx, wy, nx, ny):
 
 
 @njit(fastmath=FASTMATH)
+def lowrank_apply(p, ap, jcell, jval, nj, minv):
+    """ap += J M^-1 J^T p over the J list of a coupled rigid body
+    (:mod:`fluidrl.solver.kernels.rigid`); returns p . (J M^-1 J^T p)."""
+    tx = 0.0
+    ty = 0.0
+    tw = 0.0
+    for k in range(nj):
+        pv = p[jcell[k, 0], jcell[k, 1]]
+        tx += jval[k, 0] * pv
+        ty += jval[k, 1] * pv
+        tw += jval[k, 2] * pv
+    ax = minv[0] * tx
+    ay = minv[1] * ty
+    aw = minv[2] * tw
+    for k in range(nj):
+        ap[jcell[k, 0], jcell[k, 1]] += jval[k, 0] * ax + jval[k, 1] * ay + jval[k, 2] * aw
+    return tx * ax + ty * ay + tw * aw
+
+
+@njit(fastmath=FASTMATH)
 def _remove_mean(z, dinv, nx, ny, n_active):
     s = 0.0
     for j in range(1, ny + 1):
@@ -367,8 +387,11 @@ def mic0_factor(wx, wy, prec, nx, ny, tau):
 @njit(fastmath=FASTMATH)
 def pcg_solve(q, b, r, z, p, ap, wx, wy, dinv, method, tol, max_iter, singular, n_active, bsum,
               lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv, omega, sweeps,
-              prec, px, py):
-    """Solve L q = b by PCG from the warm start in q. method 0: MG-PCG, 1: MIC(0)-PCG.
+              prec, px, py, jcell, jval, nj, minv):
+    """Solve (L + J M^-1 J^T) q = b by PCG from the warm start in q. method 0: MG-PCG, 1: MIC(0)-PCG.
+
+    The rank-3 term of a coupled rigid body (nj > 0 cells in its J list, minv its inverse
+    effective masses) is applied matrix-free; the preconditioner sees L only.
 
     dinv is the level-0 inverse diagonal (0 marks cells that are not unknowns).
     Returns (iterations, ||r|| / ||b||). For a singular system, b is projected onto the range first.
@@ -393,6 +416,8 @@ def pcg_solve(q, b, r, z, p, ap, wx, wy, dinv, method, tol, max_iter, singular, 
     thresh = tol * tol * bn2
     wrap_cell_ghosts(q, px, py, nx, ny)
     _laplacian_dot(q, ap, wx, wy, nx, ny)
+    if nj > 0:
+        lowrank_apply(q, ap, jcell, jval, nj, minv)
     rn2 = 0.0
     for j in range(1, ny + 1):
         for i in range(1, nx + 1):
@@ -414,6 +439,8 @@ def pcg_solve(q, b, r, z, p, ap, wx, wy, dinv, method, tol, max_iter, singular, 
         it += 1
         wrap_cell_ghosts(p, px, py, nx, ny)
         pap = _laplacian_dot(p, ap, wx, wy, nx, ny)
+        if nj > 0:
+            pap += lowrank_apply(p, ap, jcell, jval, nj, minv)
         if pap <= 0.0:
             break
         alpha = rz / pap

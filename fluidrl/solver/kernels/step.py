@@ -23,6 +23,14 @@ from fluidrl.solver.kernels.pressure import (
     shift_wall_ghosts,
     subtract_gradient,
 )
+from fluidrl.solver.kernels.rigid import (
+    P_GRAVITY_STEP,
+    P_RATIO,
+    advance_body,
+    contact_velocities,
+    finish_body,
+    prepare_body,
+)
 from fluidrl.solver.kernels.viscosity import diffuse_implicit
 
 
@@ -61,12 +69,18 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
                do_density, do_split, do_jets, do_viscosity, do_diagnostics, scheme, clamp, method, tol,
                max_iter, singular, omega, sweeps, visc_a, visc_theta, visc_tol, visc_max_iter,
                dt, dx, nx, ny, nxu, nyv,
-               injected, p_iters, p_resid, v_iters, v_resid, kinetic, max_speed, finite):
+               injected, p_iters, p_resid, v_iters, v_resid, kinetic, max_speed, finite,
+               do_body, fluid_gravity, buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox,
+               jcell, jval, nj, body_mass, body_minv, body_force, obs_kind, obs_geo, mirror, cpts,
+               c_impulse, c_approach, c_touched, n_sub):
     """One time step of every simulation, all stages in one parallel loop over the batch.
 
     Reads (u, v, c) and writes the new state into (u_new, v_new, c_new) (the caller swaps them).
     Stage order: density advection (by the old velocity), velocity advection (with the
-    trapezoidal pressure split if do_split), jets, implicit viscosity, projection, diagnostics.
+    trapezoidal pressure split if do_split), jets, implicit viscosity, gravity on the fluid (if
+    fluid_gravity > 0, m/s per step), the rigid body's predicted velocity (gravity, contacts),
+    the coupled projection, the body's motion with its contacts, diagnostics.
+    The body arrays are described in :mod:`fluidrl.solver.kernels.rigid`.
     A stage whose flag is off does nothing and its arrays may be (B, 1, 1) placeholders;
     visc_u / visc_v are (B, 4, ...) viscosity scratch shaped like u / v.
     """
@@ -146,15 +160,48 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
                                        visc_a, visc_theta, visc_tol, visc_max_iter, nx, ny)
             v_iters[b] = it
             v_resid[b] = res
-        # --- projection
+        # --- gravity on the fluid (hydrostatic buoyancy mode)
+        if fluid_gravity > 0.0:
+            wyb = wy[b]
+            for j in range(1, ny + 2):
+                for i in range(1, nx + 1):
+                    if wyb[j, i] > 0.0:
+                        vn[j, i] -= fluid_gravity
+        # --- rigid body: predicted velocity, then everything the coupled solve needs
+        v_start = body_state[b, 3:6].copy()
+        if do_body:
+            st = body_state[b]
+            c_impulse[b, :] = 0.0
+            c_approach[b, :] = 0.0
+            c_touched[b, :] = 0.0
+            st[4] += body_param[P_GRAVITY_STEP]
+            contact_velocities(st, body_param, obs_kind, obs_geo, kinds, mirror, width, height, cpts[b],
+                               c_impulse[b], c_approach[b], c_touched[b])
+            nj[b], n_act = prepare_body(st, body_param, sx[b], sy[b], wx[b], wy[b], wxs, wys, us_u[b], us_v[b],
+                                        bbox[b], body_mass[b], body_minv[b], dinv[b], lvl_wx[b], lvl_wy[b],
+                                        lvl_dinv[b], lnx, lny, method, prec[b], mic_tau, jcell[b], jval[b],
+                                        dx, nx, ny, px, py)
+            n_active[b] = n_act
+        # --- projection (coupled with the body when there is one)
         bsum, _ = divergence_rhs(un, vn, us_u[b], us_v[b], wx[b], wy[b], rhs[b], nx, ny)
         it, res = pcg_solve(q[b], rhs[b], r[b], z[b], p[b], ap[b], wx[b], wy[b], dinv[b], method, tol,
                             max_iter, singular, n_active[b], bsum, lvl_b[b], lvl_x[b], lvl_t[b], lvl_wx[b],
-                            lvl_wy[b], lvl_dinv[b], lnx, lny, coarse_inv[b], omega, sweeps, prec[b], px, py)
+                            lvl_wy[b], lvl_dinv[b], lnx, lny, coarse_inv[b], omega, sweeps, prec[b], px, py,
+                            jcell[b], jval[b], nj[b], body_minv[b])
         p_iters[b] = it
         p_resid[b] = res
+        if do_body:
+            finish_body(body_state[b], q[b], jcell[b], jval[b], nj[b], body_minv[b], body_mass[b], body_force[b],
+                        sx[b], sy[b], wx[b], wy[b], us_u[b], us_v[b], bbox[b],
+                        buoyancy_g * dx * dx * body_mass[b, 1] / body_param[P_RATIO], dx, dt, nx, ny, px, py)
         subtract_gradient(un, vn, q[b], us_u[b], us_v[b], wx[b], wy[b], nx, ny, px, py)
         fill_velocity_ghosts(un, vn, us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
+        # --- the body moves (sub-stepped contacts); its new fractions are rasterised next step
+        if do_body:
+            st = body_state[b]
+            drift = 0.5 * (v_start - st[3:6])
+            n_sub[b] = advance_body(st, body_param, obs_kind, obs_geo, kinds, mirror, width, height,
+                                    dt, drift, cpts[b], c_impulse[b], c_approach[b], c_touched[b])
         # --- diagnostics
         if do_diagnostics:
             ke, vmax = kinetic_energy(un, vn, wx[b], wy[b], dx, nxu, nyv, nx)
@@ -196,17 +243,30 @@ def diagnostics_batch(u, v, wx, wy, dx, nxu, nyv, nx, kinetic, max_speed, finite
 @batch_kernel
 def project_batch(u, v, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, tol, max_iter, singular,
                   n_active, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
-                  omega, sweeps, prec, kinds, tang, tmask, iters, resid, nx, ny):
-    """Pressure projection of every simulation; iters[b], resid[b] report the PCG solve."""
+                  omega, sweeps, prec, kinds, tang, tmask, iters, resid, nx, ny, dx, dt,
+                  do_body, buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox,
+                  jcell, jval, nj, body_mass, body_minv, body_force):
+    """Pressure projection of every simulation (coupled with its body, which does not move);
+    iters[b], resid[b] report the PCG solve."""
     px = kinds[0] == 2
     py = kinds[2] == 2
     for b in prange(u.shape[0]):
+        if do_body:
+            nj[b], n_act = prepare_body(body_state[b], body_param, sx[b], sy[b], wx[b], wy[b], wxs, wys, us_u[b],
+                                        us_v[b], bbox[b], body_mass[b], body_minv[b], dinv[b], lvl_wx[b],
+                                        lvl_wy[b], lvl_dinv[b], lnx, lny, method, prec[b], mic_tau, jcell[b],
+                                        jval[b], dx, nx, ny, px, py)
+            n_active[b] = n_act
         bsum, _ = divergence_rhs(u[b], v[b], us_u[b], us_v[b], wx[b], wy[b], rhs[b], nx, ny)
         it, res = pcg_solve(q[b], rhs[b], r[b], z[b], p[b], ap[b], wx[b], wy[b], dinv[b], method, tol,
                             max_iter, singular, n_active[b], bsum, lvl_b[b], lvl_x[b], lvl_t[b],
                             lvl_wx[b], lvl_wy[b], lvl_dinv[b], lnx, lny, coarse_inv[b], omega,
-                            sweeps, prec[b], px, py)
+                            sweeps, prec[b], px, py, jcell[b], jval[b], nj[b], body_minv[b])
         iters[b] = it
         resid[b] = res
+        if do_body:
+            finish_body(body_state[b], q[b], jcell[b], jval[b], nj[b], body_minv[b], body_mass[b], body_force[b],
+                        sx[b], sy[b], wx[b], wy[b], us_u[b], us_v[b], bbox[b],
+                        buoyancy_g * dx * dx * body_mass[b, 1] / body_param[P_RATIO], dx, dt, nx, ny, px, py)
         subtract_gradient(u[b], v[b], q[b], us_u[b], us_v[b], wx[b], wy[b], nx, ny, px, py)
         fill_velocity_ghosts(u[b], v[b], us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
