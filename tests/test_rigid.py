@@ -350,3 +350,29 @@ def test_body_too_large_for_a_periodic_domain_is_refused():
                     FlowSpec(**PERIODIC, body=BodySpec(radius=0.4, position=[0.5, 0.5])), 1)
     with pytest.raises(ConfigError, match="scene.body.density_ratio"):
         FlowSpec(body=BodySpec(density_ratio=-1.0)).validate()
+
+
+def test_body_crossing_a_periodic_seam_is_the_same_body():
+    """The music scene's cylinder: in a domain periodic in x a body straddling the seam has the
+    same fractions, masses and J as the same body shifted by half the domain (a whole number of
+    cells), and a heavy body coasts across the seam without a jolt."""
+    per = {"left": Boundary(kind="periodic"), "right": Boundary(kind="periodic")}
+    cfg = SolverConfig(gravity=0.0)
+    sims = [BatchSolver(cfg, FlowSpec(**per, body=BodySpec(shape="cross", density_ratio=2.0, position=[x, 1.5],
+                                                           angle=0.4)), 1)
+            for x in (0.02, 0.02 + 0.5 * cfg.width)]
+    a, b = sims
+    assert np.allclose(a.body_mass, b.body_mass, rtol=1e-12, atol=0)
+    shift = cfg.nx // 2
+    assert np.allclose(np.roll(a.face_weight_x[0][:, :-1], shift, axis=1), b.face_weight_x[0][:, :-1], atol=1e-12)
+    assert np.allclose(np.roll(a.face_weight_y[0], shift, axis=1), b.face_weight_y[0], atol=1e-12)
+    coast = BatchSolver(cfg, FlowSpec(**per, body=BodySpec(density_ratio=1000.0, position=[4.6, 1.5],
+                                                           velocity=[3.0, 0.0])), 1)
+    xs, vs = [], []
+    for _ in range(20):
+        coast.step()
+        xs.append(coast.body_position[0, 0])
+        vs.append(coast.body_velocity[0, 0])
+    assert min(xs) < 0.5 and max(xs) > 4.6          # it wrapped
+    assert np.all(np.abs(np.diff(vs)) <= 1e-3 * 3.0)  # no jolt at the seam
+    assert abs(coast.body_velocity[0, 1]) <= 1e-6
