@@ -362,7 +362,7 @@ def test_body_crossing_a_periodic_seam_is_the_same_body():
                                                            angle=0.4)), 1)
             for x in (0.02, 0.02 + 0.5 * cfg.width)]
     a, b = sims
-    assert np.allclose(a.body_mass, b.body_mass, rtol=1e-12, atol=0)
+    assert np.allclose(a.body_mass[:, :5], b.body_mass[:, :5], rtol=1e-12, atol=0)
     shift = cfg.nx // 2
     assert np.allclose(np.roll(a.face_weight_x[0][:, :-1], shift, axis=1), b.face_weight_x[0][:, :-1], atol=1e-12)
     assert np.allclose(np.roll(a.face_weight_y[0], shift, axis=1), b.face_weight_y[0], atol=1e-12)
@@ -376,3 +376,76 @@ def test_body_crossing_a_periodic_seam_is_the_same_body():
     assert min(xs) < 0.5 and max(xs) > 4.6          # it wrapped
     assert np.all(np.abs(np.diff(vs)) <= 1e-3 * 3.0)  # no jolt at the seam
     assert abs(coast.body_velocity[0, 1]) <= 1e-6
+
+
+@pytest.mark.parametrize("buoyancy", ["reduced_gravity", "hydrostatic"])
+@pytest.mark.parametrize("shape", ["ball", "cross"])
+def test_resting_body_stays_put_in_both_buoyancy_modes(shape, buoyancy):
+    """A heavy body resting on the floor of a closed box of still fluid stays put and leaves the
+    fluid still, also when the pressure solve carries the hydrostatic pressure (the contact then
+    has to expect the solve's buoyancy), and for a cross standing on a bar end, whose flat face
+    seals cells against the floor (J^T 1 != 0: the system is then not singular). Bound: case 6's
+    drift speed 1e-6 sqrt(g R), at tol 1e-8 so that the solve's residual does not sit at the
+    bound's own level (the hydrostatic ball: 4e-7 m/s at tol 1e-6, 4e-9 at 1e-8). The cross on its
+    sealed bar end creeps at ~5e-7 m/s at either tolerance (measured over 1000 steps: a steady
+    3.6e-7 m/s sideways and 9e-7 rad/s, 7 um in 20 s), inside the bound."""
+    body = BodySpec(shape=shape, density_ratio=1.5, position=[2.5, 0.25 if shape == "ball" else 0.4])
+    split = "plain" if buoyancy == "hydrostatic" else "trapezoidal"
+    sim = BatchSolver(SolverConfig(buoyancy=buoyancy, pressure_split=split, pressure=PressureConfig(tol=1e-8)),
+                      FlowSpec(body=body), 1)
+    start = sim.body_position[0].copy()
+    reach = body.bounding_radius
+    worst = 0.0
+    for _ in range(100):
+        sim.step()
+        v = sim.body_state[0]
+        worst = max(worst, math.hypot(v[3], v[4]), abs(v[5]) * reach)
+    moved = np.abs(sim.body_position[0] - start).max()
+    bound = 1e-6 * math.sqrt(G * body.half_thickness)      # case 6's drift bound
+    print(f"{shape} {buoyancy}: moved {moved:.2e} m, speed <= {worst:.2e} m/s (bound {bound:.2e}), "
+          f"fluid max speed {sim.max_speed[0]:.2e} m/s, |J^T 1| = {sim.body_mass[0, 5]:.3g}")
+    assert worst <= bound
+    assert moved <= bound * 100 * sim.config.dt
+    assert sim.max_speed[0] <= 1e-4
+
+
+def test_body_sealing_cells_against_a_wall_keeps_the_projection_exact():
+    """A cross standing on a bar end seals the cells under that end (floor below, body on the
+    other three faces). Their wall-side boundary carries no fluid flux, so J^T 1 != 0 and the
+    closed box's system is not singular; projecting out the constant would leave a uniform
+    divergence behind. validation.md case 2's bound must still hold."""
+    body = BodySpec(shape="cross", density_ratio=1.5, position=[2.5, 0.4])
+    sim = BatchSolver(SolverConfig(pressure=PressureConfig(tol=1e-10)), FlowSpec(body=body), 1)
+    assert sim.body_mass[0, 5] > 0.5
+    rng = np.random.default_rng(1)
+    sim.u[...] = rng.normal(size=sim.u.shape)
+    sim.v[...] = rng.normal(size=sim.v.shape)
+    sim._fill_ghosts()
+    before = np.abs(sim.divergence()).max()
+    sim.project()
+    after = np.abs(sim.divergence()).max()
+    print(f"max |div| {before:.3e} -> {after:.3e}")
+    assert after <= 10 * 1e-10 * before * 10   # tol 1e-10 on ||r||/||b||; max norm within sqrt-ish of it
+
+
+def test_light_fast_body_never_tunnels():
+    """A light ball (ratio 0.05, R = 0.1 m) thrown at 20 m/s at a 0.1 m board: the fluid brakes it
+    hard in the first solve, so the step's mean velocity (what moves it) is far above its end
+    velocity; the sub-steps must follow the former."""
+    board = Box(1.0, 0.0, 1.1, 3.0, name="board")
+    body = BodySpec(radius=0.1, density_ratio=0.05, position=[0.5, 1.5], velocity=[20.0, 0.0])
+    sim = BatchSolver(SolverConfig(gravity=0.0), FlowSpec(obstacles=[board], body=body), 1)
+    for _ in range(10):
+        sim.step()
+        assert sim.body_position[0, 0] <= 1.0 - 0.1 + 0.02 * sim.dx
+
+
+def test_obstacle_across_a_periodic_seam_covers_both_sides():
+    per = {"left": Boundary(kind="periodic"), "right": Boundary(kind="periodic")}
+    cfg = SolverConfig(nx=64, ny=32, width=2.0, height=1.0)
+    across = BatchSolver(cfg, FlowSpec(**per, obstacles=[Box(-0.1, 0.4, 0.1, 0.6)]), 1)
+    inside = BatchSolver(cfg, FlowSpec(**per, obstacles=[Box(0.9, 0.4, 1.1, 0.6)]), 1)
+    shift = cfg.nx // 2
+    assert np.allclose(np.roll(across.face_weight_x[0][:, :-1], shift, axis=1), inside.face_weight_x[0][:, :-1],
+                       rtol=0, atol=1e-12)
+    assert np.allclose(np.roll(across.face_weight_y[0], shift, axis=1), inside.face_weight_y[0], rtol=0, atol=1e-12)

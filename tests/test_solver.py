@@ -301,21 +301,27 @@ def test_a_jet_on_every_side_blows_inwards_alike():
     assert max(inward.values()) - min(inward.values()) <= 1e-9 * inward["bottom"], inward
 
 
-def test_a_floor_jet_wraps_across_a_periodic_seam():
-    """Periodic x (the music scene's cylinder): a spout centred on x = 0 blows on both sides of the seam,
-    exactly as one centred mid-domain does (shifted by half the period)."""
+@pytest.mark.parametrize("split", ["trapezoidal", "plain"])
+@pytest.mark.parametrize("offset", [0.0, 0.1, -0.1])
+def test_a_floor_jet_wraps_across_a_periodic_seam(offset, split):
+    """Periodic x (the music scene's cylinder): a spout across x = 0 blows on both sides of the seam,
+    exactly as one mid-domain does (shifted by half the period), to round-off. With the spout's
+    edge near the seam (offset 0.1 m) the trapezoidal split once broke this by 4.7e-3 m/s: the
+    shifted wall rows' periodic ghosts were stale."""
     per = Boundary(kind="periodic")
-    cfg = SolverConfig(nx=64, ny=32, width=4.0, height=2.0, dt=0.02, pressure=PressureConfig(tol=1e-10))
+    cfg = SolverConfig(nx=64, ny=32, width=4.0, height=2.0, dt=0.02, pressure_split=split,
+                       pressure=PressureConfig(tol=1e-12))
     sims = []
     for pos in (0.0, 2.0):
         sim = BatchSolver(cfg, FlowSpec(left=per, right=per, top=Boundary(kind="open"), jets=[JetSpec(speed=4.0)]), 1)
         sim.jet_on[:] = 1.0
-        sim.jet_position[:] = pos
+        sim.jet_position[:] = (pos + offset) % cfg.width
         sim.step(10)
         sims.append(sim.cell_velocity()[0])
     seam, middle = sims
-    np.testing.assert_allclose(np.roll(seam, 32, axis=1), middle, atol=1e-6)
-    assert seam[2:6, [0, -1], 1].min() > 1.0
+    np.testing.assert_allclose(np.roll(seam, 32, axis=1), middle, rtol=0, atol=1e-10)
+    if offset == 0.0:
+        assert seam[2:6, [0, -1], 1].min() > 1.0
 
 
 @pytest.mark.parametrize("offset", [0.2, -0.2, 0.0])

@@ -12,14 +12,18 @@ import numpy as np
 from fluidrl.solver.spec import Box, Disk, FlowSpec
 
 
-def signed_distance_nodes(obstacles, nx: int, ny: int, dx: float) -> np.ndarray:
+def signed_distance_nodes(obstacles, nx: int, ny: int, dx: float, periodic_x: bool = False,
+                          periodic_y: bool = False) -> np.ndarray:
     """Signed distance (m, negative inside a solid) of the union of obstacles at grid nodes,
-    shape (ny + 1, nx + 1), node [j, i] at (i dx, j dx)."""
+    shape (ny + 1, nx + 1), node [j, i] at (i dx, j dx). On a periodic axis an obstacle across
+    the seam also covers the other side (its images one period away are included)."""
     x = np.arange(nx + 1) * dx
     y = np.arange(ny + 1) * dx
     xx, yy = np.meshgrid(x, y)
     phi = np.full((ny + 1, nx + 1), np.inf)
-    for ob in obstacles:
+    shifts = [(sx * nx * dx, sy * ny * dx) for sx in ((-1, 0, 1) if periodic_x else (0,))
+              for sy in ((-1, 0, 1) if periodic_y else (0,))]
+    for ob in _images(obstacles, shifts):
         if isinstance(ob, Disk):
             d = np.hypot(xx - ob.cx, yy - ob.cy) - ob.radius
         elif isinstance(ob, Box):
@@ -31,6 +35,15 @@ def signed_distance_nodes(obstacles, nx: int, ny: int, dx: float) -> np.ndarray:
             raise TypeError(type(ob).__name__)
         phi = np.minimum(phi, d)
     return phi
+
+
+def _images(obstacles, shifts):
+    for ob in obstacles:
+        for sx, sy in shifts:
+            if isinstance(ob, Disk):
+                yield Disk(ob.cx + sx, ob.cy + sy, ob.radius)
+            else:
+                yield Box(ob.x0 + sx, ob.y0 + sy, ob.x1 + sx, ob.y1 + sy)
 
 
 def open_fraction(phi_a: np.ndarray, phi_b: np.ndarray) -> np.ndarray:
@@ -49,7 +62,7 @@ def face_weights(flow: FlowSpec, nx: int, ny: int, dx: float) -> tuple[np.ndarra
     wall sides 0, open and periodic sides the obstacle fraction; ghost rows/columns 0."""
     wx = np.zeros((ny + 2, nx + 2))
     wy = np.zeros((ny + 2, nx + 2))
-    phi = signed_distance_nodes(flow.obstacles, nx, ny, dx)
+    phi = signed_distance_nodes(flow.obstacles, nx, ny, dx, flow.periodic_x, flow.periodic_y)
     if flow.obstacles:
         wx[1:ny + 1, 1:nx + 2] = open_fraction(phi[:-1, :], phi[1:, :])
         wy[1:ny + 2, 1:nx + 1] = open_fraction(phi[:, :-1], phi[:, 1:])

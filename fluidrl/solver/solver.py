@@ -228,7 +228,9 @@ class BatchSolver:
         """(B, 6): centre x, y (m), angle (rad), velocity x, y (m/s), angular velocity (rad/s)."""
         self.body_force = np.zeros((B, 3))
         """(B, 3): pressure force x, y and torque of the last solve, N/m and N (per m of depth, unit fluid density)."""
-        self.body_mass = np.ones((B, 5))
+        self.body_mass = np.ones((B, 6))
+        self.body_mass[:, 3:] = 0.0
+        self._body_dv = np.zeros((B, 3))
         self.contact_touched = np.zeros((B, nt))
         """(B, targets): 1 where the body touched that target during the last step."""
         self.contact_impulse = np.zeros((B, nt))
@@ -289,6 +291,8 @@ class BatchSolver:
             P[rk.P_MARGIN] = 0.05 * dx
             P[rk.P_AREA] = body.area
             self._buoyancy_g = 0.0 if hydro else g
+            # the first solve's expected lift: the buoyancy of the hydrostatic pressure (or none)
+            self._body_dv[:, 1] = g * dt / ratio if hydro else 0.0
             for side in body.mirror_sides:
                 self._mirror[SIDES.index(side)] = 1.0
             self._sx = np.zeros((B, ny + 2, nx + 2))
@@ -407,7 +411,7 @@ class BatchSolver:
         fluid_g = self.config.gravity * self.dt if "fluid_gravity" in self.stages else 0.0
         return (self.flow.body is not None, fluid_g, self._buoyancy_g, self.config.pressure.mic_tau,
                 self.body_state, self._body_param, self._sx, self._sy, self._wxs, self._wys, self._bbox,
-                self._jcell, self._jval, self._nj, self.body_mass, self._body_minv, self.body_force)
+                self._jcell, self._jval, self._nj, self.body_mass, self._body_minv, self.body_force, self._body_dv)
 
     def _project(self) -> None:
         pc = self.config.pressure

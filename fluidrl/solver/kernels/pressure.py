@@ -538,3 +538,21 @@ def shift_wall_ghosts(u_face, v_face, q, wx, wy, kinds, tmask, factor, nx, ny):
         for i in range(1, nx + 2):
             if tmask[3, i] > 0.0 and wx[ny, i] > 0.0:
                 u_face[ny + 1, i] += 2.0 * factor * (q[ny, i] - q[ny, i - 1])
+    # a periodic axis's ghosts must follow the shifted wall rows (a jet's source region next to
+    # the seam reads them when advected): wrap every row / column again, ghost rows included
+    if kinds[0] == 2:
+        for j in range(ny + 2):
+            u_face[j, 0] = u_face[j, nx]
+            u_face[j, nx + 1] = u_face[j, 1]
+            u_face[j, nx + 2] = u_face[j, 2]
+        for j in range(ny + 3):
+            v_face[j, 0] = v_face[j, nx]
+            v_face[j, nx + 1] = v_face[j, 1]
+    if kinds[2] == 2:
+        for i in range(nx + 3):
+            u_face[0, i] = u_face[ny, i]
+            u_face[ny + 1, i] = u_face[1, i]
+        for i in range(nx + 2):
+            v_face[0, i] = v_face[ny, i]
+            v_face[ny + 1, i] = v_face[1, i]
+            v_face[ny + 2, i] = v_face[2, i]

@@ -17,8 +17,8 @@ Coupling, per projection:
   that a hydrostatic pressure balances exactly): Mx = ratio sum_x s, My = ratio sum_y s,
   I = ratio (sum_x s ry^2 + sum_y s rx^2) (m^2), ratio = rho_body / rho_fluid, with the arms
   (rx, ry) measured from the centroid of the fractions (ox from the y-faces, oy from the x-faces)
-  so that a hydrostatic pressure exerts no discrete torque either. ``mass`` (5,) holds
-  (Mx, My, I, ox, oy).
+  so that a hydrostatic pressure exerts no discrete torque either. ``mass`` (6,) holds
+  (Mx, My, I, ox, oy, |J^T 1|).
 - The pressure system gains the rank-3 term J M^-1 J^T (applied matrix-free inside CG by
   :func:`fluidrl.solver.kernels.pressure.lowrank_apply`), the right-hand side the rigid flux J V*, and after the solve
   V = V* + M^-1 J^T q.
@@ -61,7 +61,7 @@ NPARAM = 15
 OBSTACLE_BOX = 0
 OBSTACLE_DISK = 1
 
-MAX_CONTACTS = 64
+MAX_CONTACTS = 128
 
 
 # ----------------------------------------------------------------------------------------------
@@ -311,12 +311,20 @@ def body_face_velocity(state, mass, sx, sy, wx, wy, us_u, us_v, bbox, dx, nx, ny
 @njit(fastmath=FASTMATH)
 def body_jacobian(state, mass, sx, sy, dinv, bbox, jcell, jval, dx, nx, ny, periodic_x, periodic_y):
     """Fill the J list over the fluid cells (dinv > 0) of the body's box; returns its length.
-    The rotation column uses arms from the fractions' centroid (mass[3:5] from the centre)."""
+    The rotation column uses arms from the fractions' centroid (mass[3:5] from the centre).
+
+    mass[5] is set to |J^T 1|: zero for a body surrounded by fluid (the sums telescope), non-zero
+    when the body seals cells against a wall or obstacle (their wall-side boundary carries no
+    fluid flux). A closed domain's pressure system is then no longer singular: uniform pressure
+    pushes such a body, and the solver must not project the constant out."""
     ia, ib, ja, jb = bbox[0], bbox[1], bbox[2], bbox[3]
     cx = state[0] + mass[3]
     cy = state[1] + mass[4]
     k = 0
     kmax = jcell.shape[0]
+    sx_ = 0.0
+    sy_ = 0.0
+    sw_ = 0.0
     for jj in range(ja, jb + 1):
         j = (jj - 1) % ny + 1 if periodic_y else jj
         ry = (jj - 0.5) * dx - cy
@@ -336,7 +344,11 @@ def body_jacobian(state, mass, sx, sy, dinv, bbox, jcell, jval, dx, nx, ny, peri
             jval[k, 0] = jx
             jval[k, 1] = jy
             jval[k, 2] = rx * jy - ry * jx
+            sx_ += jx
+            sy_ += jy
+            sw_ += rx * jy - ry * jx
             k += 1
+    mass[5] = abs(sx_) + abs(sy_) + abs(sw_) / max(dx, 1e-300)
     return k
 
 
@@ -401,16 +413,16 @@ def prepare_body(state, param, sx, sy, wx, wy, wxs, wys, us_u, us_v, bbox, mass,
 
 
 @njit(fastmath=FASTMATH)
-def finish_body(state, q, jcell, jval, nj, minv, mass, force, sx, sy, wx, wy, us_u, us_v, bbox,
+def finish_body(state, q, jcell, jval, nj, minv, mass, force, dv_pressure, sx, sy, wx, wy, us_u, us_v, bbox,
                 buoyancy_y, dx, dt, nx, ny, periodic_x, periodic_y):
-    """After the solve: V = V* + M^-1 J^T q; force = (Fx, Fy, torque) of the pressure on the body
+    """After the solve: V = V* + M^-1 J^T q (dv_pressure = M^-1 J^T q); force = (Fx, Fy, torque) of the pressure on the body
     in N/m (per m of depth, unit fluid density), buoyancy_y (N/m) added back when the hydrostatic
     pressure was taken out analytically; the solid face velocities follow the new V."""
     t = np.empty(3)
     jacobian_transpose(q, jcell, jval, nj, t)
-    state[3] += minv[0] * t[0]
-    state[4] += minv[1] * t[1]
-    state[5] += minv[2] * t[2]
+    for a in range(3):
+        dv_pressure[a] = minv[a] * t[a]
+        state[3 + a] += dv_pressure[a]
     scale = dx * dx / dt
     force[0] = scale * t[0]
     force[1] = scale * t[1] + buoyancy_y
@@ -561,7 +573,8 @@ def find_contacts(state, param, obs_kind, obs_geo, kinds, width, height, cpts):
 
 @njit(fastmath=FASTMATH)
 def resolve_impulses(state, param, cpts, nc, mirror, impulse, approach, touched):
-    """Sequential impulses with accumulated clamping (8 passes) on the contacts in cpts.
+    """Sequential impulses with accumulated clamping on the contacts in cpts (passes until no
+    impulse changes by more than 1e-13 m/s, at most 100).
 
     Restitution applies to the approach speed at the first pass (full reflection on a ``mirror``
     target, none below the rest speed); friction is Coulomb. impulse[t] accumulates the normal
@@ -588,7 +601,10 @@ def resolve_impulses(state, param, cpts, nc, mirror, impulse, approach, touched)
                 targ[k] = -vn
             elif -vn > rest:
                 targ[k] = -e_body * vn
-    for _ in range(8):
+    # Gauss-Seidel until the impulses settle: several contacts (a bar end flat on the floor)
+    # couple through the rotation, and a residual spin would walk a resting body away
+    for _ in range(100):
+        change = 0.0
         for k in range(nc):
             t = int(cpts[k, 5])
             rx, ry, nx_, ny_ = cpts[k, 0], cpts[k, 1], cpts[k, 2], cpts[k, 3]
@@ -600,6 +616,7 @@ def resolve_impulses(state, param, cpts, nc, mirror, impulse, approach, touched)
             new = max(acc_n[k] + dj, 0.0)
             dj = new - acc_n[k]
             acc_n[k] = new
+            change = max(change, abs(dj))
             state[3] += dj * nx_
             state[4] += dj * ny_
             state[5] += rn * dj * iom
@@ -617,9 +634,12 @@ def resolve_impulses(state, param, cpts, nc, mirror, impulse, approach, touched)
                 newt = min(max(acc_t[k] + djt, -lim), lim)
                 djt = newt - acc_t[k]
                 acc_t[k] = newt
+                change = max(change, abs(djt))
                 state[3] += djt * tx
                 state[4] += djt * ty
                 state[5] += rt * djt * iom
+        if change <= 1e-13:
+            break
 
 
 @njit(fastmath=FASTMATH)
@@ -640,11 +660,17 @@ def _project_positions(state, param, cpts, nc):
 
 @njit(fastmath=FASTMATH)
 def contact_velocities(state, param, obs_kind, obs_geo, kinds, mirror, width, height, cpts,
-                       impulse, approach, touched):
-    """Contact impulses at the current position (no motion): keeps gravity from pressing the
-    body's predicted velocity into what it rests on before the pressure solve."""
+                       impulse, approach, touched, expected):
+    """Contact impulses at the current position (no motion), on the predicted velocity plus
+    ``expected`` (3,), the velocity change the coming pressure solve is likely to add (the last
+    step's): keeps gravity from pressing the body into what it rests on, without the solve's
+    buoyancy then lifting it off. The expected change is taken away again afterwards."""
+    for a in range(3):
+        state[3 + a] += expected[a]
     nc = find_contacts(state, param, obs_kind, obs_geo, kinds, width, height, cpts)
     resolve_impulses(state, param, cpts, nc, mirror, impulse, approach, touched)
+    for a in range(3):
+        state[3 + a] -= expected[a]
 
 
 @njit(fastmath=FASTMATH)
@@ -655,7 +681,11 @@ def advance_body(state, param, obs_kind, obs_geo, kinds, mirror, width, height, 
     The position moves with the velocity plus ``drift`` (3,) = (V_start - V_end) / 2 of the step's
     velocity change, i.e. with the mean of the velocities at the start and end of the step
     (trapezoidal: a body in free flight follows the exact parabola); contact impulses change both."""
-    speed = math.sqrt(state[3] * state[3] + state[4] * state[4]) + abs(state[5]) * param[P_BOUND]
+    # the position moves with V + drift: bound the sub-step by the faster of that and V
+    mvx = state[3] + drift[0]
+    mvy = state[4] + drift[1]
+    speed = max(math.sqrt(state[3] * state[3] + state[4] * state[4]) + abs(state[5]) * param[P_BOUND],
+                math.sqrt(mvx * mvx + mvy * mvy) + abs(state[5] + drift[2]) * param[P_BOUND])
     if not math.isfinite(speed):
         return 0
     n_sub = math.ceil(speed * dt / (0.5 * param[P_THICK]))

@@ -26,6 +26,7 @@ from fluidrl.solver.kernels.pressure import (
 from fluidrl.solver.kernels.rigid import (
     P_GRAVITY_STEP,
     P_RATIO,
+    P_REST_SPEED,
     advance_body,
     contact_velocities,
     finish_body,
@@ -71,7 +72,7 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
                dt, dx, nx, ny, nxu, nyv,
                injected, p_iters, p_resid, v_iters, v_resid, kinetic, max_speed, finite,
                do_body, fluid_gravity, buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox,
-               jcell, jval, nj, body_mass, body_minv, body_force, obs_kind, obs_geo, mirror, cpts,
+               jcell, jval, nj, body_mass, body_minv, body_force, body_dv, obs_kind, obs_geo, mirror, cpts,
                c_impulse, c_approach, c_touched, n_sub):
     """One time step of every simulation, all stages in one parallel loop over the batch.
 
@@ -169,6 +170,7 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
                         vn[j, i] -= fluid_gravity
         # --- rigid body: predicted velocity, then everything the coupled solve needs
         v_start = body_state[b, 3:6].copy()
+        sing = singular
         if do_body:
             st = body_state[b]
             c_impulse[b, :] = 0.0
@@ -176,23 +178,34 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
             c_touched[b, :] = 0.0
             st[4] += body_param[P_GRAVITY_STEP]
             contact_velocities(st, body_param, obs_kind, obs_geo, kinds, mirror, width, height, cpts[b],
-                               c_impulse[b], c_approach[b], c_touched[b])
+                               c_impulse[b], c_approach[b], c_touched[b], body_dv[b])
+            # a bounce now belongs to the start of the step, so the trapezoidal position update
+            # does not cancel it against the incoming velocity (a resting contact only cancels
+            # this step's gravity, which never acted on the position)
+            bounce = False
+            for t in range(c_approach.shape[1]):
+                if c_approach[b, t] > body_param[P_REST_SPEED]:
+                    bounce = True
+            if bounce:
+                for a in range(3):
+                    v_start[a] = st[3 + a]
             nj[b], n_act = prepare_body(st, body_param, sx[b], sy[b], wx[b], wy[b], wxs, wys, us_u[b], us_v[b],
                                         bbox[b], body_mass[b], body_minv[b], dinv[b], lvl_wx[b], lvl_wy[b],
                                         lvl_dinv[b], lnx, lny, method, prec[b], mic_tau, jcell[b], jval[b],
                                         dx, nx, ny, px, py)
             n_active[b] = n_act
+            sing = singular and body_mass[b, 5] < 1e-9
         # --- projection (coupled with the body when there is one)
         bsum, _ = divergence_rhs(un, vn, us_u[b], us_v[b], wx[b], wy[b], rhs[b], nx, ny)
         it, res = pcg_solve(q[b], rhs[b], r[b], z[b], p[b], ap[b], wx[b], wy[b], dinv[b], method, tol,
-                            max_iter, singular, n_active[b], bsum, lvl_b[b], lvl_x[b], lvl_t[b], lvl_wx[b],
+                            max_iter, sing, n_active[b], bsum, lvl_b[b], lvl_x[b], lvl_t[b], lvl_wx[b],
                             lvl_wy[b], lvl_dinv[b], lnx, lny, coarse_inv[b], omega, sweeps, prec[b], px, py,
                             jcell[b], jval[b], nj[b], body_minv[b])
         p_iters[b] = it
         p_resid[b] = res
         if do_body:
             finish_body(body_state[b], q[b], jcell[b], jval[b], nj[b], body_minv[b], body_mass[b], body_force[b],
-                        sx[b], sy[b], wx[b], wy[b], us_u[b], us_v[b], bbox[b],
+                        body_dv[b], sx[b], sy[b], wx[b], wy[b], us_u[b], us_v[b], bbox[b],
                         buoyancy_g * dx * dx * body_mass[b, 1] / body_param[P_RATIO], dx, dt, nx, ny, px, py)
         subtract_gradient(un, vn, q[b], us_u[b], us_v[b], wx[b], wy[b], nx, ny, px, py)
         fill_velocity_ghosts(un, vn, us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
@@ -245,7 +258,7 @@ def project_batch(u, v, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, t
                   n_active, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
                   omega, sweeps, prec, kinds, tang, tmask, iters, resid, nx, ny, dx, dt,
                   do_body, buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox,
-                  jcell, jval, nj, body_mass, body_minv, body_force):
+                  jcell, jval, nj, body_mass, body_minv, body_force, body_dv):
     """Pressure projection of every simulation (coupled with its body, which does not move);
     iters[b], resid[b] report the PCG solve."""
     px = kinds[0] == 2
@@ -257,16 +270,17 @@ def project_batch(u, v, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, t
                                         lvl_wy[b], lvl_dinv[b], lnx, lny, method, prec[b], mic_tau, jcell[b],
                                         jval[b], dx, nx, ny, px, py)
             n_active[b] = n_act
+        sing = singular and not (do_body and body_mass[b, 5] >= 1e-9)
         bsum, _ = divergence_rhs(u[b], v[b], us_u[b], us_v[b], wx[b], wy[b], rhs[b], nx, ny)
         it, res = pcg_solve(q[b], rhs[b], r[b], z[b], p[b], ap[b], wx[b], wy[b], dinv[b], method, tol,
-                            max_iter, singular, n_active[b], bsum, lvl_b[b], lvl_x[b], lvl_t[b],
+                            max_iter, sing, n_active[b], bsum, lvl_b[b], lvl_x[b], lvl_t[b],
                             lvl_wx[b], lvl_wy[b], lvl_dinv[b], lnx, lny, coarse_inv[b], omega,
                             sweeps, prec[b], px, py, jcell[b], jval[b], nj[b], body_minv[b])
         iters[b] = it
         resid[b] = res
         if do_body:
             finish_body(body_state[b], q[b], jcell[b], jval[b], nj[b], body_minv[b], body_mass[b], body_force[b],
-                        sx[b], sy[b], wx[b], wy[b], us_u[b], us_v[b], bbox[b],
+                        body_dv[b], sx[b], sy[b], wx[b], wy[b], us_u[b], us_v[b], bbox[b],
                         buoyancy_g * dx * dx * body_mass[b, 1] / body_param[P_RATIO], dx, dt, nx, ny, px, py)
         subtract_gradient(u[b], v[b], q[b], us_u[b], us_v[b], wx[b], wy[b], nx, ny, px, py)
         fill_velocity_ghosts(u[b], v[b], us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
