@@ -271,18 +271,48 @@ def test_reported_force_is_buoyancy_plus_added_mass_reaction():
 # ----------------------------------------------------------------------------------------------
 # case 9 with a body
 # ----------------------------------------------------------------------------------------------
+def _board_clearance(sim, board):
+    """Smallest signed gap (m) between the body and a box obstacle (negative: overlap)."""
+    cx, cy = 0.5 * (board.x0 + board.x1), 0.5 * (board.y0 + board.y1)
+    hx, hy = 0.5 * (board.x1 - board.x0), 0.5 * (board.y1 - board.y0)
+
+    def box_sdf(p):
+        q = np.abs(p - [cx, cy]) - [hx, hy]
+        return np.hypot(*np.maximum(q, 0.0).T) + np.minimum(q.max(axis=-1), 0.0)
+
+    body = sim.flow.body
+    if body.shape == "ball":
+        return float(box_sdf(sim.body_position[0][None])[0] - body.radius)
+    outline = sim.body_outline()[0]
+    corners = np.array([[board.x0, board.y0], [board.x1, board.y0], [board.x0, board.y1], [board.x1, board.y1]])
+    th = sim.body_angle[0]
+    rel = corners - sim.body_position[0]
+    local = np.stack([np.cos(th) * rel[:, 0] + np.sin(th) * rel[:, 1], -np.sin(th) * rel[:, 0] + np.cos(th) * rel[:, 1]], 1)
+    a, w = body.arm_length, 0.5 * body.arm_width
+
+    def bar(p, ex, ey):
+        q = np.abs(p) - [ex, ey]
+        return np.hypot(*np.maximum(q, 0.0).T) + np.minimum(q.max(axis=-1), 0.0)
+
+    inside_cross = np.minimum(bar(local, a, w), bar(local, w, a))
+    return float(min(box_sdf(outline).min(), inside_cross.min()))
+
+
 @pytest.mark.parametrize("shape", ["ball", "cross"])
 def test_stability_with_body_at_five_times_cfl(shape):
     """validation.md case 9 with a body: dt = 5x the advective CFL limit of the 5 m/s jet at
-    160 x 96, the jet at full speed sweeping and tilting under the body, 10^4 steps: everything
-    finite; fluid plus body energy (kinetic plus the net weight's potential, in the solver's
-    effective masses) never above the initial plus what the jet injected; body speed bounded by
-    the jet speed scale; the body never inside a wall."""
+    160 x 96, the jet at full speed sweeping and tilting under the body, with the ball games'
+    guard-board (0.1 m thick, 1 m high) in the way, 10^4 steps: everything finite; fluid plus
+    body energy (kinetic plus the net weight's potential, in the solver's effective masses)
+    never above the initial plus what the jet injected; body speed bounded by the jet speed
+    scale; the body never inside a wall or the board (beyond the 0.01 dx contact slop)."""
     speed = 5.0
     base = SolverConfig()
     dt = 5.0 * base.dx / speed
+    board = Box(2.45, 0.0, 2.55, 1.0, name="board")
     flow = cases.smoke_jet_flow(speed=speed)
-    flow.body = BodySpec(shape=shape, density_ratio=1.5, position=[2.5, 1.0])
+    flow.obstacles = [board]
+    flow.body = BodySpec(shape=shape, density_ratio=1.5, position=[1.5, 1.2])
     sim = BatchSolver(dataclasses.replace(base, dt=dt), flow, 1)
     sim.jet_on[:] = 1.0
 
@@ -291,8 +321,9 @@ def test_stability_with_body_at_five_times_cfl(shape):
 
     sim.diagnostics()
     e0 = energy()
-    injected, worst, vmax, lowest = 0.0, -np.inf, 0.0, np.inf
+    injected, worst, vmax, lowest, gap = 0.0, -np.inf, 0.0, np.inf, np.inf
     reach = flow.body.bounding_radius
+    touched = 0
     for k in range(10_000):
         t = k * dt
         sim.jet_position[:, 0] = np.clip(sim.body_position[0, 0] + 0.3 * math.sin(2 * math.pi * t / 3.0), 0.2, 4.8)
@@ -303,12 +334,17 @@ def test_stability_with_body_at_five_times_cfl(shape):
         vmax = max(vmax, math.hypot(*sim.body_velocity[0]) + abs(sim.body_angular_velocity[0]) * reach)
         outline = sim.body_outline()[0]
         lowest = min(lowest, outline[:, 0].min(), sim.config.width - outline[:, 0].max(), outline[:, 1].min())
+        if abs(sim.body_position[0, 0] - 2.5) < reach + 0.1:
+            gap = min(gap, _board_clearance(sim, board))
+        touched += int(sim.contact_touched[0, sim.contact_targets.index("board")])
     assert np.all(np.isfinite(sim.u)) and np.all(np.isfinite(sim.body_state))
     print(f"{shape}: worst energy excess {worst:.3e} J (injected {injected:.1f}), body speed <= {vmax:.2f} m/s, "
-          f"closest approach of the outline to a wall {lowest:.2e} m")
+          f"closest approach of the outline to a wall {lowest:.2e} m, to the board {gap:.2e} m "
+          f"({touched} steps touching it)")
     assert worst <= 0.0
     assert vmax <= 2.0 * speed
     assert lowest >= -0.02 * sim.dx     # the contact slop is 0.01 dx
+    assert gap >= -0.02 * sim.dx
 
 
 # ----------------------------------------------------------------------------------------------
