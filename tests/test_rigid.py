@@ -485,3 +485,18 @@ def test_obstacle_across_a_periodic_seam_covers_both_sides():
     assert np.allclose(np.roll(across.face_weight_x[0][:, :-1], shift, axis=1), inside.face_weight_x[0][:, :-1],
                        rtol=0, atol=1e-12)
     assert np.allclose(np.roll(across.face_weight_y[0], shift, axis=1), inside.face_weight_y[0], rtol=0, atol=1e-12)
+
+
+def test_both_pressure_solvers_move_the_body_alike():
+    """MIC(0)-PCG refactors its preconditioner from the moved weights each step, MGPCG re-coarsens
+    its levels: at the same tolerance both give the same coupled motion (to ~tol)."""
+    runs = []
+    for method in ("mgpcg", "mic0pcg"):
+        flow = cases.smoke_body_flow(BodySpec(shape="cross"))
+        sim = BatchSolver(SolverConfig(pressure=PressureConfig(method=method, tol=1e-9)), flow, 1)
+        sim.jet_on[:] = 1.0
+        sim.jet_position[:, 0] = 2.6
+        sim.step(30)
+        runs.append(sim.body_state[0].copy())
+    print(f"MGPCG {runs[0]}, MIC(0) {runs[1]}")
+    assert np.allclose(runs[0], runs[1], rtol=0, atol=1e-6)
