@@ -101,6 +101,17 @@ def _inside_fraction(pa, pb):
     return -pb / (pa - pb)
 
 
+@njit(fastmath=FASTMATH, inline="always")
+def _split_face(s, ws):
+    """(body share, fluid weight) of a face with inside fraction s and static open fraction ws:
+    the body cannot displace a wall, and a fluid sliver under 1e-3 joins the body."""
+    s = min(s, ws)
+    w = ws - s
+    if w < 1e-3:
+        return ws, 0.0
+    return s, w
+
+
 @njit(fastmath=FASTMATH)
 def _min_image(d, length, periodic):
     if periodic:
@@ -199,12 +210,7 @@ def rasterise_body(state, param, sx, sy, wx, wy, wxs, wys, bbox, mass, dx, nx, n
             s = _inside_fraction(body_sdf(xf, y0, param, cth, sth), body_sdf(xf, y1, param, cth, sth))
             if s <= 0.0:
                 continue
-            ws = wxs[j, i]
-            s = min(s, ws)
-            w = ws - s
-            if w < 1e-3:
-                s = ws
-                w = 0.0
+            s, w = _split_face(s, wxs[j, i])
             if s <= 0.0:
                 continue
             sx[j, i] = s
@@ -227,12 +233,7 @@ def rasterise_body(state, param, sx, sy, wx, wy, wxs, wys, bbox, mass, dx, nx, n
             s = _inside_fraction(body_sdf(x0, yf, param, cth, sth), body_sdf(x0 + dx, yf, param, cth, sth))
             if s <= 0.0:
                 continue
-            ws = wys[j, i]
-            s = min(s, ws)
-            w = ws - s
-            if w < 1e-3:
-                s = ws
-                w = 0.0
+            s, w = _split_face(s, wys[j, i])
             if s <= 0.0:
                 continue
             rx = x0 + 0.5 * dx
