@@ -168,9 +168,8 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
                 for i in range(1, nx + 1):
                     if wyb[j, i] > 0.0:
                         vn[j, i] -= fluid_gravity
-        # --- rigid body: predicted velocity, then everything the coupled solve needs
+        # --- rigid body: predicted velocity (gravity net of buoyancy, contacts)
         v_start = body_state[b, 3:6].copy()
-        sing = singular
         if do_body:
             st = body_state[b]
             c_impulse[b, :] = 0.0
@@ -189,26 +188,14 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
             if bounce:
                 for a in range(3):
                     v_start[a] = st[3 + a]
-            nj[b], n_act = prepare_body(st, body_param, sx[b], sy[b], wx[b], wy[b], wxs, wys, us_u[b], us_v[b],
-                                        bbox[b], body_mass[b], body_minv[b], dinv[b], lvl_wx[b], lvl_wy[b],
-                                        lvl_dinv[b], lnx, lny, method, prec[b], mic_tau, jcell[b], jval[b],
-                                        dx, nx, ny, px, py)
-            n_active[b] = n_act
-            sing = singular and body_mass[b, 5] < 1e-9
         # --- projection (coupled with the body when there is one)
-        bsum, _ = divergence_rhs(un, vn, us_u[b], us_v[b], wx[b], wy[b], rhs[b], nx, ny)
-        it, res = pcg_solve(q[b], rhs[b], r[b], z[b], p[b], ap[b], wx[b], wy[b], dinv[b], method, tol,
-                            max_iter, sing, n_active[b], bsum, lvl_b[b], lvl_x[b], lvl_t[b], lvl_wx[b],
-                            lvl_wy[b], lvl_dinv[b], lnx, lny, coarse_inv[b], omega, sweeps, prec[b], px, py,
-                            jcell[b], jval[b], nj[b], body_minv[b])
+        it, res = project_member(b, un, vn, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, tol, max_iter,
+                                 singular, n_active, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny,
+                                 coarse_inv, omega, sweeps, prec, kinds, tang, tmask, nx, ny, dx, dt, do_body,
+                                 buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox, jcell, jval,
+                                 nj, body_mass, body_minv, body_force, body_dv)
         p_iters[b] = it
         p_resid[b] = res
-        if do_body:
-            finish_body(body_state[b], q[b], jcell[b], jval[b], nj[b], body_minv[b], body_mass[b], body_force[b],
-                        body_dv[b], sx[b], sy[b], wx[b], wy[b], us_u[b], us_v[b], bbox[b],
-                        buoyancy_g * dx * dx * body_mass[b, 1] / body_param[P_RATIO], dx, dt, nx, ny, px, py)
-        subtract_gradient(un, vn, q[b], us_u[b], us_v[b], wx[b], wy[b], nx, ny, px, py)
-        fill_velocity_ghosts(un, vn, us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
         # --- the body moves (sub-stepped contacts); its new fractions are rasterised next step
         if do_body:
             st = body_state[b]
@@ -261,26 +248,43 @@ def project_batch(u, v, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, t
                   jcell, jval, nj, body_mass, body_minv, body_force, body_dv):
     """Pressure projection of every simulation (coupled with its body, which does not move);
     iters[b], resid[b] report the PCG solve."""
-    px = kinds[0] == 2
-    py = kinds[2] == 2
     for b in prange(u.shape[0]):
-        if do_body:
-            nj[b], n_act = prepare_body(body_state[b], body_param, sx[b], sy[b], wx[b], wy[b], wxs, wys, us_u[b],
-                                        us_v[b], bbox[b], body_mass[b], body_minv[b], dinv[b], lvl_wx[b],
-                                        lvl_wy[b], lvl_dinv[b], lnx, lny, method, prec[b], mic_tau, jcell[b],
-                                        jval[b], dx, nx, ny, px, py)
-            n_active[b] = n_act
-        sing = singular and not (do_body and body_mass[b, 5] >= 1e-9)
-        bsum, _ = divergence_rhs(u[b], v[b], us_u[b], us_v[b], wx[b], wy[b], rhs[b], nx, ny)
-        it, res = pcg_solve(q[b], rhs[b], r[b], z[b], p[b], ap[b], wx[b], wy[b], dinv[b], method, tol,
-                            max_iter, sing, n_active[b], bsum, lvl_b[b], lvl_x[b], lvl_t[b],
-                            lvl_wx[b], lvl_wy[b], lvl_dinv[b], lnx, lny, coarse_inv[b], omega,
-                            sweeps, prec[b], px, py, jcell[b], jval[b], nj[b], body_minv[b])
+        it, res = project_member(b, u[b], v[b], us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, tol, max_iter,
+                                 singular, n_active, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny,
+                                 coarse_inv, omega, sweeps, prec, kinds, tang, tmask, nx, ny, dx, dt, do_body,
+                                 buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox, jcell, jval,
+                                 nj, body_mass, body_minv, body_force, body_dv)
         iters[b] = it
         resid[b] = res
-        if do_body:
-            finish_body(body_state[b], q[b], jcell[b], jval[b], nj[b], body_minv[b], body_mass[b], body_force[b],
-                        body_dv[b], sx[b], sy[b], wx[b], wy[b], us_u[b], us_v[b], bbox[b],
-                        buoyancy_g * dx * dx * body_mass[b, 1] / body_param[P_RATIO], dx, dt, nx, ny, px, py)
-        subtract_gradient(u[b], v[b], q[b], us_u[b], us_v[b], wx[b], wy[b], nx, ny, px, py)
-        fill_velocity_ghosts(u[b], v[b], us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
+
+
+@njit(fastmath=FASTMATH)
+def project_member(b, ub, vb, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, tol, max_iter, singular,
+                   n_active, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv, omega, sweeps,
+                   prec, kinds, tang, tmask, nx, ny, dx, dt, do_body, buoyancy_g, mic_tau, body_state, body_param,
+                   sx, sy, wxs, wys, bbox, jcell, jval, nj, body_mass, body_minv, body_force, body_dv):
+    """The projection of batch member b (velocity ub, vb; the other arrays batched), coupled with
+    its body when do_body: the body's geometry at its current position and predicted velocity,
+    the PCG solve, V = V* + M^-1 J^T q, then the fluid update. Returns (iterations, residual)."""
+    px = kinds[0] == 2
+    py = kinds[2] == 2
+    sing = singular
+    if do_body:
+        nj[b], n_act = prepare_body(body_state[b], body_param, sx[b], sy[b], wx[b], wy[b], wxs, wys, us_u[b],
+                                    us_v[b], bbox[b], body_mass[b], body_minv[b], dinv[b], lvl_wx[b], lvl_wy[b],
+                                    lvl_dinv[b], lnx, lny, method, prec[b], mic_tau, jcell[b], jval[b], dx, nx, ny,
+                                    px, py)
+        n_active[b] = n_act
+        # a body sealing cells against a wall makes a closed box's system definite (J^T 1 != 0)
+        sing = singular and body_mass[b, 5] < 1e-9
+    bsum, _ = divergence_rhs(ub, vb, us_u[b], us_v[b], wx[b], wy[b], rhs[b], nx, ny)
+    it, res = pcg_solve(q[b], rhs[b], r[b], z[b], p[b], ap[b], wx[b], wy[b], dinv[b], method, tol, max_iter, sing,
+                        n_active[b], bsum, lvl_b[b], lvl_x[b], lvl_t[b], lvl_wx[b], lvl_wy[b], lvl_dinv[b], lnx, lny,
+                        coarse_inv[b], omega, sweeps, prec[b], px, py, jcell[b], jval[b], nj[b], body_minv[b])
+    if do_body:
+        finish_body(body_state[b], q[b], jcell[b], jval[b], nj[b], body_minv[b], body_mass[b], body_force[b],
+                    body_dv[b], sx[b], sy[b], wx[b], wy[b], us_u[b], us_v[b], bbox[b],
+                    buoyancy_g * dx * dx * body_mass[b, 1] / body_param[P_RATIO], dx, dt, nx, ny, px, py)
+    subtract_gradient(ub, vb, q[b], us_u[b], us_v[b], wx[b], wy[b], nx, ny, px, py)
+    fill_velocity_ghosts(ub, vb, us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
+    return it, res
