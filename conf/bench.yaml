@@ -17,6 +17,7 @@ bench:
     - cavity_re400
     - smoke_jet
     - smoke_body          # two-way coupled ball and cross: trajectory error, env-steps/s, adaptive-grid estimate
+    - liquid              # dam break run time against error per level-set scheme, liquid+ball/cross env-steps/s, volume books
   warmup_steps: 20        # steps before timing starts (numba compilation happens here)
   windows: 5              # timing windows per measurement; the median is reported
   window_steps: 50        # solver steps per timing window

@@ -47,3 +47,30 @@ def test_bench_smoke_body_reports_throughput_adaptive_estimate_and_recordings(tm
         verify = subprocess.run([installed_executable("rerun"), "rrd", "verify", str(tmp_path / f"{name}.rrd")],
                                 check=False, capture_output=True, text=True, timeout=120)
         assert verify.returncode == 0 and "1 file verified" in (verify.stdout + verify.stderr), verify.stdout + verify.stderr
+
+
+def test_bench_liquid_reports_dam_break_rows_throughput_volume_books_and_a_recording(tmp_path):
+    """The liquid case on a small grid: dam-break rows for both level-set schemes against the
+    finer reference, env-steps/s of liquid + ball and cross with the push-only solve at the
+    pressure tolerance, the volume books over 1000 steps, and a recording (with the surface)
+    that verifies."""
+    cmd = [installed_executable("fluidrl"), "bench", "bench.cases=[liquid]", "bench.windows=1", "bench.window_steps=3",
+           "bench.warmup_steps=2", "bench.batch=2", "solver.nx=80", "solver.ny=48", f"hydra.run.dir={tmp_path}"]
+    proc = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=900, env={**os.environ, "COLUMNS": "200"})
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "liquid volume over 1000 steps" in proc.stdout
+    res = json.loads((tmp_path / "bench.json").read_text())["cases"]["liquid"]
+    assert {(r["advection"], r["n"]) for r in res["rows"]} == {(a, n) for a in ("semi_lagrangian", "maccormack")
+                                                              for n in (16, 24, 32)}
+    sl = sorted((r for r in res["rows"] if r["advection"] == "semi_lagrangian"), key=lambda r: r["n"])
+    assert sl[-1]["error"] < sl[0]["error"]
+    for shape in ("ball", "cross"):
+        t = res["throughput"][shape]
+        assert t["single_steps_per_s"] > 0 and t["aggregate_env_steps_per_s"] > 0
+        assert "project_liquid_coupled" in t["stages"]
+        assert t["pressure_residual"] <= 1e-6
+    v = res["volume"]
+    assert abs(v["books_error"]) <= 1e-9 * v["initial"] and v["max"] <= 7.5
+    verify = subprocess.run([installed_executable("rerun"), "rrd", "verify", str(tmp_path / "liquid_ball.rrd")],
+                            check=False, capture_output=True, text=True, timeout=120)
+    assert verify.returncode == 0 and "1 file verified" in (verify.stdout + verify.stderr), verify.stdout + verify.stderr

@@ -39,3 +39,12 @@ blowup:                    # numerical blow-up detection
   max_kinetic_energy: 1.0e+6  # kinetic energy (J per m depth at unit density) that counts as blown up
   check_every: 1           # check every k steps
   dump_dir: .              # where the HDF5 state dump of a blown-up simulation is written
+
+liquid:                    # free surface numerics (only when the scene has a liquid)
+  theta_min: 0.01          # smallest ghost-fluid fraction at the surface (Batty's code: 0.01), in (0, 1)
+  extrapolation_layers: 4  # faces of velocity extended into the air (>= advective CFL + 1), in [1, 32]
+  reinit_every: 1          # reinitialise the level set to a signed distance every k steps
+  band: 0.25               # |phi| cap after reinitialisation, m
+  volume_correction: true  # keep the volume at initial + injected - drained (the drift is reported)
+  push_only: true          # wall-separating coupling: liquid pushes the body, never pulls (Batty et al. 2007)
+  max_active_set_rounds: 8 # active-set rounds at most per push-only solve

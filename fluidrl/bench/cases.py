@@ -17,7 +17,7 @@ import numpy as np
 
 from fluidrl.solver import BatchSolver, Boundary, FlowSpec, JetSpec, SolverConfig
 from fluidrl.solver.solver import advect_passive
-from fluidrl.solver.spec import BodySpec
+from fluidrl.solver.spec import BodySpec, Box, LiquidSpec
 
 REFERENCE_DIR = Path(__file__).resolve().parents[2].parent / "shared" / "reference"
 
@@ -210,3 +210,134 @@ def ball_on_jet(cfg: SolverConfig, body: BodySpec, t_end: float = 1.0, sample_dt
             ys.append(float(sim.body_position[0, 1]))
             ts.append(sim.time)
     return np.array(ts), np.array(ys), time.perf_counter() - t0
+
+
+# ----------------------------------------------------------------------------------------------
+# liquid: the jet scene with a pool and drains, floating bodies, the dam break
+# ----------------------------------------------------------------------------------------------
+def liquid_config(base: SolverConfig, **changes) -> SolverConfig:
+    """``base`` with what a liquid needs (as conf/solver/liquid.yaml sets it): gravity on the
+    fluid, the plain split and MIC(0)-PCG."""
+    pressure = dataclasses.replace(changes.pop("pressure", base.pressure), method="mic0pcg")
+    return dataclasses.replace(base, buoyancy="hydrostatic", pressure_split="plain", pressure=pressure, **changes)
+
+
+def liquid_jet_flow(body: BodySpec | None = None, position=(2.5, 1.2), depth: float = 0.3, speed: float = 5.0,
+                    periodic: bool = False) -> FlowSpec:
+    """The 5 m x 3 m box with a pool of ``depth`` m, one floor jet that injects liquid, and two
+    floor drains 0.6 m wide at the far ends (walls: x in [0, 0.6] and [4.4, 5]; periodic x: one
+    0.6 m drain centred at x = 0.3), which keep the volume bounded over an episode."""
+    drains = [Box(0.0, 0.0, 0.6, 0.07, name="drain_left")]
+    if not periodic:
+        drains.append(Box(4.4, 0.0, 5.0, 0.07, name="drain_right"))
+    sides = {s: Boundary(kind="periodic") for s in ("left", "right")} if periodic else {}
+    flow = FlowSpec(jets=[JetSpec(side="bottom", radius=0.12, speed=speed)], **sides,
+                    liquid=LiquidSpec(depth=depth, drains=drains), name="liquid_jet")
+    if body is not None:
+        flow.body = dataclasses.replace(body, position=list(position), velocity=[0.0, 0.0], angle=0.0,
+                                        angular_velocity=0.0)
+        flow.name = f"liquid_{body.shape}"
+    return flow
+
+
+def surface_height(sim: BatchSolver, member: int = 0, away_from_body: float = 0.0) -> float:
+    """Mean height of the free surface (m) over the columns further than ``away_from_body`` m
+    from the body's centre (all columns if 0), each column's zero of phi by linear interpolation."""
+    phi = sim.level_set[member]
+    x = (np.arange(sim.nx) + 0.5) * sim.dx
+    cols = np.abs(x - sim.body_position[member, 0]) > away_from_body if away_from_body > 0 else np.ones(sim.nx, bool)
+    heights = []
+    for i in np.flatnonzero(cols):
+        col = phi[:, i]
+        above = np.flatnonzero(col >= 0.0)
+        above = above[above > 0]
+        if above.size == 0 or col[above[0] - 1] >= 0.0:
+            continue
+        j = above[0]
+        heights.append((j - 0.5 + (-col[j - 1]) / (col[j] - col[j - 1])) * sim.dx)
+    return float(np.mean(heights))
+
+
+def submerged_fraction(sim: BatchSolver, level: float, member: int = 0, samples: int = 400) -> float:
+    """Share of the body's area below the height ``level`` (m), by sampling its exact shape."""
+    body = sim.flow.body
+    reach = body.bounding_radius
+    s = np.linspace(-reach, reach, samples)
+    X, Y = np.meshgrid(s, s)
+    th = sim.body_angle[member]
+    bx, by = np.cos(th) * X + np.sin(th) * Y, -np.sin(th) * X + np.cos(th) * Y
+    if body.shape == "ball":
+        inside = X**2 + Y**2 < body.radius**2
+    else:
+        a, w = body.bars
+        inside = ((np.abs(bx) < a) & (np.abs(by) < 0.5 * w)) | ((np.abs(bx) < 0.5 * w) & (np.abs(by) < a))
+    return float((inside & (Y + sim.body_position[member, 1] < level)).sum() / inside.sum())
+
+
+def floating_body(base: SolverConfig, body: BodySpec, depth: float = 0.7, width: float = 2.5, height: float = 1.5,
+                  offset: float = 0.2, t_end: float = 8.0, t_average: float = 4.0):
+    """validation.md case 6: ``body`` released ``offset`` x its half thickness above its
+    Archimedes equilibrium in a tank of still liquid ``depth`` m deep. The heave and the waves it
+    radiates decay slowly (the solver's dissipation is numerical only), so the equilibrium is
+    the time average over the last ``t_average`` s of the submerged area fraction, each sample
+    against the mean surface height away from the body. Returns (mean fraction, its standard
+    deviation over the window, the sim)."""
+    nx = round(width / base.dx)
+    cfg = liquid_config(base, width=width, height=height, nx=nx, ny=round(nx * height / width))
+    # start at the exact equilibrium draft (flat bottom / disk geometry) plus the offset
+    flow = FlowSpec(liquid=LiquidSpec(depth=depth), name=f"floating_{body.shape}")
+    half = body.half_thickness if body.shape != "cross" else body.bounding_radius
+    ratio = body.density_ratio
+    start = depth + (half - 2.0 * half * ratio if body.shape == "box" else 0.0) + offset * half
+    flow.body = dataclasses.replace(body, position=[0.5 * width, start], velocity=[0.0, 0.0], angle=0.0,
+                                    angular_velocity=0.0, restitution=0.0)
+    sim = BatchSolver(cfg, flow, 1)
+    fractions = []
+    n_avg = round(t_average / cfg.dt)
+    n = round(t_end / cfg.dt)
+    for k in range(n):
+        sim.step(1)
+        if k >= n - n_avg:
+            fractions.append(submerged_fraction(sim, surface_height(sim, away_from_body=2.0 * body.bounding_radius)))
+    return float(np.mean(fractions)), float(np.std(fractions)), sim
+
+
+def front_position(row: np.ndarray, dx: float) -> float:
+    """x (m) of the rightmost zero of a row of the level set (the surge front along the floor)."""
+    wet = np.flatnonzero(row < 0.0)
+    i = int(wet.max())
+    if i + 1 >= row.size:
+        return row.size * dx
+    return (i + 0.5 + (-row[i]) / (row[i + 1] - row[i])) * dx
+
+
+def dam_break(base: SolverConfig, cells: int, a: float = 0.25, t_scaled=(1.0, 1.5, 2.0, 2.5), cfl: float = 0.5,
+              volume_correction: bool = True):
+    """validation.md case 8: a liquid column a wide and 2a high at the left wall of a free-slip
+    tank 5a x 2.5a, with ``cells`` cells across a. Returns the front position x / a at the scaled
+    times t sqrt(g / a) in ``t_scaled``, the front speeds between them (m/s), the level set's own
+    volume drift (the correction it needed, relative), the volume error, and the wall time."""
+    import time
+
+    dx = a / cells
+    g = base.gravity
+    h0 = 2.0 * a
+    dt = cfl * dx / (2.0 * math.sqrt(g * h0))
+    cfg = liquid_config(base, nx=5 * cells, ny=round(2.5 * cells), width=5.0 * a, height=2.5 * a, dt=dt,
+                        liquid=dataclasses.replace(base.liquid, volume_correction=volume_correction))
+    flow = FlowSpec(liquid=LiquidSpec(blocks=[Box(0.0, 0.0, a, h0)]), name="dam_break")
+    sim = BatchSolver(cfg, flow, 1)
+    v0 = float(sim.liquid_volume()[0])
+    fronts = []
+    t0 = time.perf_counter()
+    for ts in t_scaled:
+        while sim.time < ts * math.sqrt(a / g) - 1e-12:
+            sim.step(1)
+        fronts.append(front_position(sim.level_set[0][0], sim.dx) / a)
+    seconds = time.perf_counter() - t0
+    times = np.array(t_scaled) * math.sqrt(a / g)
+    speeds = np.diff(np.array(fronts) * a) / np.diff(times)
+    st = sim.liquid_stats[0]
+    return {"cells": cells, "fronts": fronts, "speeds": speeds.tolist(), "ritter_bound": 2.0 * math.sqrt(g * h0),
+            "level_set_drift": float(st[4] / v0), "volume_error": float(sim.liquid_volume()[0] / v0 - 1.0),
+            "seconds": seconds, "steps": sim.step_count}

@@ -14,7 +14,7 @@ from fluidrl.solver.config import _check
 from fluidrl.solver.spec import BodySpec
 
 BENCH_MODES = ("quick", "full")
-BENCH_CASES = ("taylor_green", "cavity_re100", "cavity_re400", "smoke_jet", "smoke_body")
+BENCH_CASES = ("taylor_green", "cavity_re100", "cavity_re400", "smoke_jet", "smoke_body", "liquid")
 
 
 @dataclass

@@ -247,6 +247,18 @@ def _time_free(sim: BatchSolver, bench: BenchConfig) -> float:
     return statistics.median(rates)
 
 
+def _batched_throughput(bench, solver, flow_of, throughput) -> None:
+    """Add the batched aggregate env-steps/s of the ball and the cross (flow_of(body) builds the
+    scene) to throughput[shape], which holds the single run's figures of the same session."""
+    for shape, body in (("ball", bench.ball), ("cross", bench.cross)):
+        simb = BatchSolver(solver, flow_of(body), bench.batch)
+        many = time_steps(simb, bench, np.linspace(0.0, 3.0, bench.batch, endpoint=False))
+        single = throughput[shape]["single_steps_per_s"]
+        throughput[shape].update(batch=bench.batch, threads=numba.get_num_threads(),
+                                 aggregate_env_steps_per_s=many["steps_per_s"] * bench.batch,
+                                 aggregate_over_single=many["steps_per_s"] * bench.batch / single)
+
+
 def _case_smoke_body(bench, solver, out, full):
     """Two-way coupled smoke + body: trajectory error against a finer run, env-steps/s of the
     paper's scene with ball and cross, and what an adaptive grid could at best save."""
@@ -317,14 +329,7 @@ def _case_smoke_body(bench, solver, out, full):
         active[f"best_case_speedup_{key}"] = 1.0 / (uniform / coarse + active[f"{key}_fraction"])
     adaptive = {"uniform_steps_per_s": uniform, "coarse_steps_per_s": coarse,
                 "coarse_grid": f"{n0 // 2}x{round(n0 // 2 * aspect)}", "patches": patches, "active_flow": active}
-    # batched, both shapes
-    for shape, body in (("ball", bench.ball), ("cross", bench.cross)):
-        simb = BatchSolver(solver, cases.smoke_body_flow(body), bench.batch)
-        many = time_steps(simb, bench, np.linspace(0.0, 3.0, bench.batch, endpoint=False))
-        single = throughput[shape]["single_steps_per_s"]
-        throughput[shape].update(batch=bench.batch, threads=numba.get_num_threads(),
-                                 aggregate_env_steps_per_s=many["steps_per_s"] * bench.batch,
-                                 aggregate_over_single=many["steps_per_s"] * bench.batch / single)
+    _batched_throughput(bench, solver, cases.smoke_body_flow, throughput)
     if bench.record:
         _record(solver, out, cases.smoke_body_flow(bench.ball), "smoke_ball", 200)
         _record(solver, out, cases.smoke_body_flow(bench.cross), "smoke_cross", 200)
@@ -334,8 +339,72 @@ def _case_smoke_body(bench, solver, out, full):
             "no_body_steps_per_s": no_body, "adaptive_grid": adaptive}
 
 
+def _case_liquid(bench, solver, out, full):
+    """Liquid: the dam break's run time against its front error for each level-set advection
+    scheme (with the level set's own volume drift: the measurement behind the free-surface
+    choice), env-steps/s of the jet scene with the ball and the cross (push-only on, tol as
+    configured), and the volume books over 1000 steps of that scene."""
+    from fluidrl.solver.kernels import liquid as lk
+
+    lsolver = cases.liquid_config(solver)
+    ref_cells = 64 if full else 48
+    # the reference is semi-Lagrangian: MacCormack's fronts do not converge on this problem (below)
+    ref = cases.dam_break(_variant(lsolver, advection="semi_lagrangian", pressure={"tol": 1e-8}), ref_cells,
+                          t_scaled=(1.0, 1.5, 2.0))
+    rows = []
+    for adv in ("semi_lagrangian", "maccormack"):
+        for cells in ((16, 24, 32, 48) if full else (16, 24, 32)):
+            r = cases.dam_break(_variant(lsolver, advection=adv), cells, t_scaled=(1.0, 1.5, 2.0))
+            err = abs(r["fronts"][-1] - ref["fronts"][-1])
+            sim_seconds = 2.0 * np.sqrt(0.25 / solver.gravity)
+            rows.append({"config": f"{adv[:3]}/a={cells} cells", "n": cells, "advection": adv, "error": err,
+                         "time": r["seconds"] / sim_seconds, "steps_per_s": r["steps"] / r["seconds"],
+                         "level_set_drift": r["level_set_drift"], "front": r["fronts"][-1],
+                         "late_front_speed": r["speeds"][-1], "ritter_bound": r["ritter_bound"]})
+            print(f"  dam break {rows[-1]['config']:24s} front x/a {r['fronts'][-1]:.3f} (ref {ref['fronts'][-1]:.3f}) "
+                  f"level-set drift {100 * r['level_set_drift']:.1f} %  {rows[-1]['steps_per_s']:.0f} steps/s", flush=True)
+    throughput = {}
+    for shape, body in (("ball", bench.ball), ("cross", bench.cross)):
+        sim = BatchSolver(lsolver, cases.liquid_jet_flow(body), 1)
+        r = time_steps(sim, bench)
+        throughput[shape] = {"single_steps_per_s": r["steps_per_s"], "pressure_iterations": r["pressure_iterations"],
+                             "pressure_residual": r["pressure_residual"], "stages": sim.stages}
+        print(f"  liquid+{shape} {r['steps_per_s']:.0f} steps/s on one core, {r['pressure_iterations']:.1f} PCG it, "
+              f"residual <= {r['pressure_residual']:.1e}", flush=True)
+    no_body_sim = BatchSolver(lsolver, cases.liquid_jet_flow(), 1)
+    no_body = time_steps(no_body_sim, bench)["steps_per_s"]
+    # liquid fills part of the domain: the same scene as smoke with the same pressure solver
+    smoke_mic = time_steps(BatchSolver(_variant(solver, pressure={"method": "mic0pcg"}), cases.smoke_jet_flow(), 1),
+                           bench)["steps_per_s"]
+    unknowns = float(no_body_sim._n_active[0]) / (solver.nx * solver.ny)
+    # the volume books over 1000 steps of the scripted jet with the ball
+    sim = BatchSolver(lsolver, cases.liquid_jet_flow(bench.ball), 1)
+    v0 = float(sim.liquid_volume()[0])
+    vols, pinned, rounds = [], [], []
+    for _ in range(1000):
+        cases.drive_jet(sim)
+        sim.step(1)
+        vols.append(float(sim.liquid_stats[0, lk.LS_VOLUME]))
+        pinned.append(float(sim.liquid_stats[0, lk.LS_PINNED]))
+        rounds.append(float(sim.liquid_stats[0, lk.LS_ROUNDS]))
+    st = sim.liquid_stats[0]
+    volume = {"initial": v0, "min": min(vols), "max": max(vols), "final": vols[-1], "injected": float(st[lk.LS_INJECTED]),
+              "drained": float(st[lk.LS_DRAINED]), "level_set_drift_per_1000_steps": float(st[lk.LS_CORRECTION]),
+              "level_set_drift_over_injected": float(st[lk.LS_CORRECTION] / max(st[lk.LS_INJECTED], 1e-12)),
+              "books_error": float(vols[-1] - (v0 + st[lk.LS_INJECTED] - st[lk.LS_DRAINED])),
+              "push_only_rounds_max": max(rounds), "push_only_pinned_max": max(pinned)}
+    _batched_throughput(bench, lsolver, cases.liquid_jet_flow, throughput)
+    if bench.record:
+        _record(lsolver, out, cases.liquid_jet_flow(bench.ball), "liquid_ball", 200)
+    return {"metric": f"|front - front_ref| / a of the dam break at t sqrt(g/a) = 2 vs semi-Lagrangian at {ref_cells} "
+                      f"cells across a",
+            "time_unit": "s per simulated s", "rows": rows, "throughput": throughput, "no_body_steps_per_s": no_body,
+            "smoke_mic0pcg_steps_per_s": smoke_mic, "liquid_unknowns_fraction": unknowns,
+            "volume": volume, "reference_front": ref["fronts"][-1]}
+
+
 CASES = {"taylor_green": _case_taylor_green, "cavity_re100": _case_cavity(100), "cavity_re400": _case_cavity(400),
-         "smoke_jet": _case_smoke_jet, "smoke_body": _case_smoke_body}
+         "smoke_jet": _case_smoke_jet, "smoke_body": _case_smoke_body, "liquid": _case_liquid}
 
 
 # ----------------------------------------------------------------------------------------------
@@ -365,11 +434,25 @@ def _print_table(results: dict) -> None:
             for name, f in res["features"].items():
                 console.print(f"  {name}: {f['steps_per_s']:.0f} steps/s ({f['ratio_to_default']:.2f}x the default)")
         if "throughput" in res:
+            fluid = "liquid" if case == "liquid" else "smoke"
             for shape, t in res["throughput"].items():
-                console.print(f"smoke+{shape}: one simulation {t['single_steps_per_s']:.0f} steps/s on one core "
+                console.print(f"{fluid}+{shape}: one simulation {t['single_steps_per_s']:.0f} steps/s on one core "
                               f"({t['pressure_iterations']:.1f} PCG it); batch of {t['batch']} on {t['threads']} threads: "
                               f"{t['aggregate_env_steps_per_s']:.0f} env-steps/s in aggregate "
                               f"({t['aggregate_over_single']:.2f}x); no body: {res['no_body_steps_per_s']:.0f} steps/s")
+        if "smoke_mic0pcg_steps_per_s" in res:
+            console.print(f"liquid jet scene without a body {res['no_body_steps_per_s']:.0f} steps/s "
+                          f"({100 * res['liquid_unknowns_fraction']:.0f} % of the cells are unknowns) against the smoke "
+                          f"jet scene with the same MIC(0)-PCG: {res['smoke_mic0pcg_steps_per_s']:.0f} steps/s")
+        if "volume" in res:
+            v = res["volume"]
+            console.print(f"liquid volume over 1000 steps of the jet scene: {v['min']:.3f}..{v['max']:.3f} m^2 (start "
+                          f"{v['initial']:.3f}), injected {v['injected']:.2f}, drained {v['drained']:.2f}; the level "
+                          f"set's own drift (put back by the correction) {v['level_set_drift_per_1000_steps']:.3f} m^2 "
+                          f"({100 * v['level_set_drift_over_injected']:.1f} % of the injected volume); books error "
+                          f"{v['books_error']:.1e} m^2; push-only: <= {v['push_only_rounds_max']:.0f} rounds, "
+                          f"<= {v['push_only_pinned_max']:.0f} pinned cells")
+        if "adaptive_grid" in res:
             a = res["adaptive_grid"]
             console.print(f"adaptive grid at best: uniform {a['uniform_steps_per_s']:.0f} steps/s; "
                           f"coarse {a['coarse_grid']} {a['coarse_steps_per_s']:.0f} steps/s")

@@ -183,7 +183,7 @@ def log_solver_frame(log: RerunLogger, sim, member: int = 0, image: str = "speed
         v = np.asarray(v, float)
         return np.stack([v[..., 0], -v[..., 1]], axis=-1) * (scale / dx)
 
-    vel = sim.cell_velocity()[b]
+    vel = sim.observed_velocity()[b]
     log.field("speed", np.hypot(vel[..., 0], vel[..., 1]), cmap="magma")
     log.field("vorticity", sim.vorticity()[b], cmap="RdBu_r")
     if sim.flow.density:
@@ -193,6 +193,8 @@ def log_solver_frame(log: RerunLogger, sim, member: int = 0, image: str = "speed
         log.arrows(f"fluid/{image}/jets", pix(origins[b]), pvec(dirs[b], 0.5) * sim.jet_on[b][:, None],
                    colors=[230, 60, 40])
         log.scalar("jets/on", float(sim.jet_on[b].max()))
+    if sim.liquid:
+        _log_liquid(log, sim, b, image)
     log.scalar("solver/pressure_iterations", float(sim.pressure_iterations[b]))
     log.scalar("solver/kinetic_energy", float(sim.kinetic_energy[b]))
     if sim.flow.body is None:
@@ -219,3 +221,26 @@ def log_solver_frame(log: RerunLogger, sim, member: int = 0, image: str = "speed
     for k, name in enumerate(sim.contact_targets):
         if sim.contact_touched[b, k]:
             log.scalar(f"body/contact/{name}", float(sim.contact_impulse[b, k]))
+
+
+def _log_liquid(log: RerunLogger, sim, b: int, image: str) -> None:
+    """The liquid's fraction field, its surface (the level set's zero contour) over the speed
+    image, and its volume books."""
+    import contourpy
+
+    from fluidrl.solver.kernels import liquid as lk
+
+    log.field("liquid_fraction", sim.liquid_fraction()[b], cmap="Blues", vmin=0.0, vmax=1.0)
+    phi = np.asarray(sim.level_set[b], float)
+    # contour coordinates are (column, row) of cell centres; pixels put row 0 at the top
+    strips = [np.stack([line[:, 0] + 0.5, sim.ny - (line[:, 1] + 0.5)], axis=1)
+              for line in contourpy.contour_generator(z=phi).lines(0.0) if len(line) > 1]
+    if strips:
+        log.lines(f"fluid/{image}/liquid_surface", strips, colors=[90, 170, 255])
+    st = sim.liquid_stats[b]
+    log.scalar("liquid/volume", float(st[lk.LS_VOLUME]))
+    log.scalar("liquid/injected", float(st[lk.LS_INJECTED]))
+    log.scalar("liquid/drained", float(st[lk.LS_DRAINED]))
+    log.scalar("liquid/level_set_drift", float(st[lk.LS_CORRECTION]))
+    if sim.flow.body is not None:
+        log.scalar("liquid/push_only_pinned_cells", float(st[lk.LS_PINNED]))

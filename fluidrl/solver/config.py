@@ -100,6 +100,38 @@ class BlowupConfig:
 
 
 @dataclass
+class LiquidConfig:
+    """Numerics of a liquid's free surface (used only when the flow has a liquid)."""
+
+    theta_min: float = 0.01
+    """Smallest ghost-fluid fraction theta at the surface (Batty's code: 0.01), in (0, 1)."""
+    extrapolation_layers: int = 4
+    """How many faces (cells) deep the velocity (the level set into solids) is extended; at least
+    the advective CFL number plus one, so advection near the surface reads liquid velocities."""
+    reinit_every: int = 1
+    """Reinitialise the level set to a signed distance every k steps."""
+    band: float = 0.25
+    """|phi| is capped at this distance after reinitialisation, m."""
+    volume_correction: bool = True
+    """Shift the level set each step so the volume equals initial + injected - drained (the
+    level set's own loss, reported as LS_CORRECTION, is put back uniformly along the surface)."""
+    push_only: bool = True
+    """Wall-separating coupling (Batty et al. 2007): the liquid may push the body, never pull it
+    (q >= 0 at the body's liquid cells, a complementarity problem solved by an active set)."""
+    max_active_set_rounds: int = 8
+    """Active-set rounds at most per push-only solve."""
+
+    def __post_init__(self) -> None:
+        _check(0.0 < self.theta_min < 1.0, "solver.liquid.theta_min", "in (0, 1)", self.theta_min)
+        _check(1 <= self.extrapolation_layers <= 32, "solver.liquid.extrapolation_layers", "in [1, 32]",
+               self.extrapolation_layers)
+        _check(self.reinit_every >= 1, "solver.liquid.reinit_every", ">= 1", self.reinit_every)
+        _check(self.band > 0.0, "solver.liquid.band", "> 0 m", self.band)
+        _check(1 <= self.max_active_set_rounds <= 100, "solver.liquid.max_active_set_rounds", "in [1, 100]",
+               self.max_active_set_rounds)
+
+
+@dataclass
 class SolverConfig:
     """Grid, time step and numerical methods (paper Table 2 defaults: 5 m x 3 m, 160 x 96, dt 0.02 s)."""
 
@@ -136,6 +168,7 @@ class SolverConfig:
     pressure: PressureConfig = field(default_factory=PressureConfig)
     viscosity: ViscosityConfig = field(default_factory=ViscosityConfig)
     blowup: BlowupConfig = field(default_factory=BlowupConfig)
+    liquid: LiquidConfig = field(default_factory=LiquidConfig)
 
     def __post_init__(self) -> None:
         _check(8 <= self.nx <= 4096, "solver.nx", "in [8, 4096]", self.nx)
@@ -157,6 +190,8 @@ class SolverConfig:
             self.viscosity = ViscosityConfig(**self.viscosity)
         if isinstance(self.blowup, dict):
             self.blowup = BlowupConfig(**self.blowup)
+        if isinstance(self.liquid, dict):
+            self.liquid = LiquidConfig(**self.liquid)
 
     @property
     def dx(self) -> float:

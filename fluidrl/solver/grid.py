@@ -17,11 +17,16 @@ def signed_distance_nodes(obstacles, nx: int, ny: int, dx: float, periodic_x: bo
     """Signed distance (m, negative inside a solid) of the union of obstacles at grid nodes,
     shape (ny + 1, nx + 1), node [j, i] at (i dx, j dx). On a periodic axis an obstacle across
     the seam also covers the other side (its images one period away are included)."""
-    x = np.arange(nx + 1) * dx
-    y = np.arange(ny + 1) * dx
-    xx, yy = np.meshgrid(x, y)
-    phi = np.full((ny + 1, nx + 1), np.inf)
-    shifts = [(sx * nx * dx, sy * ny * dx) for sx in ((-1, 0, 1) if periodic_x else (0,))
+    xx, yy = np.meshgrid(np.arange(nx + 1) * dx, np.arange(ny + 1) * dx)
+    return signed_distance(obstacles, xx, yy, nx * dx, ny * dx, periodic_x, periodic_y)
+
+
+def signed_distance(obstacles, xx: np.ndarray, yy: np.ndarray, width: float, height: float,
+                    periodic_x: bool = False, periodic_y: bool = False) -> np.ndarray:
+    """Signed distance (m, negative inside) of the union of obstacles (Box, Disk) at points
+    (xx, yy), any shape; +inf without obstacles. On a periodic axis images one period away count."""
+    phi = np.full(np.shape(xx), np.inf)
+    shifts = [(sx * width, sy * height) for sx in ((-1, 0, 1) if periodic_x else (0,))
               for sy in ((-1, 0, 1) if periodic_y else (0,))]
     for ob in _images(obstacles, shifts):
         if isinstance(ob, Disk):
@@ -44,6 +49,22 @@ def _images(obstacles, shifts):
                 yield Disk(ob.cx + sx, ob.cy + sy, ob.radius)
             else:
                 yield Box(ob.x0 + sx, ob.y0 + sy, ob.x1 + sx, ob.y1 + sy)
+
+
+def cell_open_area(flow: FlowSpec, nx: int, ny: int, dx: float, samples: int = 8) -> np.ndarray:
+    """Open area fraction of each cell outside the static obstacles, (ny + 2, nx + 2) with zero
+    ghosts, by sampling samples x samples points per cell (error ~ 1 / samples^2 on cut cells)."""
+    area = np.zeros((ny + 2, nx + 2))
+    if not flow.obstacles:
+        area[1:ny + 1, 1:nx + 1] = 1.0
+        return area
+    offs = (np.arange(samples) + 0.5) / samples
+    xs = (np.arange(nx)[:, None] + offs[None, :]).ravel() * dx
+    ys = (np.arange(ny)[:, None] + offs[None, :]).ravel() * dx
+    xx, yy = np.meshgrid(xs, ys)
+    inside = signed_distance(flow.obstacles, xx, yy, nx * dx, ny * dx, flow.periodic_x, flow.periodic_y) < 0.0
+    area[1:ny + 1, 1:nx + 1] = 1.0 - inside.reshape(ny, samples, nx, samples).mean(axis=(1, 3))
+    return area
 
 
 def open_fraction(phi_a: np.ndarray, phi_b: np.ndarray) -> np.ndarray:

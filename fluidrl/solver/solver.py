@@ -15,10 +15,11 @@ import numba
 import numpy as np
 
 from fluidrl.solver.config import ConfigError, SolverConfig
-from fluidrl.solver.grid import face_weights
+from fluidrl.solver.grid import cell_open_area, face_weights, signed_distance
 from fluidrl.solver.kernels import BOUNDARY_OPEN, BOUNDARY_PERIODIC, BOUNDARY_WALL
 from fluidrl.solver.kernels import advection as ak
 from fluidrl.solver.kernels import boundary as bk
+from fluidrl.solver.kernels import liquid as lk
 from fluidrl.solver.kernels import pressure as pk
 from fluidrl.solver.kernels import rigid as rk
 from fluidrl.solver.kernels import step as sk
@@ -57,7 +58,7 @@ class BatchSolver:
     """
 
     def __init__(self, config: SolverConfig, flow: FlowSpec, batch: int = 1):
-        flow.validate()
+        flow.validate(config.width, config.height)
         if batch < 1:
             raise ValueError(f"batch must be >= 1, got {batch}")
         self.config = config
@@ -72,18 +73,37 @@ class BatchSolver:
             numba.set_num_threads(min(config.threads, numba.config.NUMBA_NUM_THREADS))
         self.kinds = np.array([_KIND_CODES[getattr(flow, s).kind] for s in SIDES], dtype=np.int64)
         self.periodic_x, self.periodic_y = flow.periodic_x, flow.periodic_y
+        self.liquid = flow.liquid is not None
+        if self.liquid:
+            self._check_liquid_config()
         self.stages = self._stage_list()
         self._scheme = 0 if config.advection == "semi_lagrangian" else 1
         self._allocate()
         self._build_pressure_operator()
         self._allocate_body()
+        self._allocate_liquid()
         self._fill_ghosts()
 
     # ------------------------------------------------------------------------------------------
     # set-up
     # ------------------------------------------------------------------------------------------
+    def _check_liquid_config(self) -> None:
+        cfg = self.config
+        # each is a real restriction of the liquid solver, not a preference: gravity must act on
+        # the liquid, the trapezoidal split would move a pressure that lives on another domain
+        # each step, and the active set refactors MIC(0) after each change
+        needs = (("solver.buoyancy", cfg.buoyancy, "hydrostatic"),
+                 ("solver.pressure_split", cfg.pressure_split, "plain"),
+                 ("solver.pressure.method", cfg.pressure.method, "mic0pcg"))
+        for key, got, want in needs:
+            if got != want:
+                raise ConfigError(f"{key} must be {want!r} for a liquid flow (conf/solver/liquid.yaml sets it), "
+                                  f"got {got!r}")
+
     def _stage_list(self) -> list[str]:
         stages = []
+        if self.liquid:
+            stages.append("advect_level_set")
         if self.flow.density:
             stages.append("advect_density")
         if self.config.pressure_split == "trapezoidal":
@@ -95,14 +115,17 @@ class BatchSolver:
             stages.append("jets")
         if self.config.viscosity.nu > 0.0:
             stages.append("viscosity")
-        if self.flow.body is not None and self.config.buoyancy == "hydrostatic":
+        if self.liquid or (self.flow.body is not None and self.config.buoyancy == "hydrostatic"):
             stages.append("fluid_gravity")
         if self.flow.body is not None:
             stages.append("rigid_body_predict")
-            stages.append("project_coupled")
-            stages.append("rigid_body_advance")
+        if self.liquid:
+            stages.append("maintain_level_set")
+            stages.append("project_liquid_coupled" if self.flow.body is not None else "project_liquid")
         else:
-            stages.append("project")
+            stages.append("project_coupled" if self.flow.body is not None else "project")
+        if self.flow.body is not None:
+            stages.append("rigid_body_advance")
         stages.append("diagnostics")
         return stages
 
@@ -124,7 +147,8 @@ class BatchSolver:
         self._v_tilde = np.zeros(shape_v if split else (B, 1, 1), dt)
         self._us_u = np.zeros(shape_u, dt)
         self._us_v = np.zeros(shape_v, dt)
-        if self.flow.density:
+        # one advected cell scalar: the smoke density, or the liquid's level set
+        if self.flow.density or self.liquid:
             self._c = np.zeros(shape_c, dt)
             self._c_new = np.zeros(shape_c, dt)
             ext_c = shape_c if maccormack else (B, 1, 1)
@@ -277,8 +301,9 @@ class BatchSolver:
             P = self._body_param
             P[rk.P_SHAPE] = rk.SHAPE_BALL if body.shape == "ball" else rk.SHAPE_CROSS
             P[rk.P_RADIUS] = body.radius
-            P[rk.P_HALF_LENGTH] = body.arm_length
-            P[rk.P_HALF_WIDTH] = 0.5 * body.arm_width
+            arm, width = body.bars
+            P[rk.P_HALF_LENGTH] = arm
+            P[rk.P_HALF_WIDTH] = 0.5 * width
             P[rk.P_RATIO] = ratio
             P[rk.P_RESTITUTION] = body.restitution
             P[rk.P_FRICTION] = body.friction
@@ -329,12 +354,73 @@ class BatchSolver:
             self._nj[b] = nj
             self._n_active[b] = n_act
 
+    def _allocate_liquid(self) -> None:
+        """Level set, ghost-fluid operator and push-only arrays; (B, 1, ...) placeholders without a liquid."""
+        B, nx, ny, dx, dt = self.batch, self.nx, self.ny, self.dx, self.dtype
+        liquid = self.flow.liquid
+        lc = self.config.liquid
+        self.liquid_stats = np.zeros((B, lk.NSTAT))
+        """(B, NSTAT) per-simulation liquid figures, indexed by ``fluidrl.solver.kernels.liquid.LS_*``."""
+        self._lq = np.zeros(lk.NQ)
+        self._lq[lk.Q_THETA_MIN] = lc.theta_min
+        self._lq[lk.Q_LAYERS] = lc.extrapolation_layers
+        self._lq[lk.Q_BAND] = lc.band
+        self._lq[lk.Q_VOLUME] = float(lc.volume_correction)
+        self._lq[lk.Q_PUSH_ONLY] = float(lc.push_only)
+        self._lq[lk.Q_MAX_OUTER] = lc.max_active_set_rounds
+        if liquid is None:
+            one = (B, 1, 1)
+            self._src, self._area, self._ox, self._oy, self._gx, self._gy, self._dist, self._pin = (
+                np.zeros(one, dt) if k == 0 else np.zeros(one) for k in range(8))
+            self._area_static = np.zeros((1, 1))
+            self._mark_u = np.zeros(one, np.int8)
+            self._mark_v = np.zeros(one, np.int8)
+            self._fixed = np.zeros(one, np.int32)
+            self._jsave = np.zeros((B, 1, 2))
+            self._drains = np.zeros((0, 4))
+            return
+        shape_c = (B, ny + 2, nx + 2)
+        self._src = np.zeros(shape_c, dt)
+        self._area = np.zeros(shape_c)
+        self._area_static = cell_open_area(self.flow, nx, ny, dx)
+        self._ox, self._oy, self._gx, self._gy = (np.zeros(shape_c) for _ in range(4))
+        self._mark_u = np.zeros((B, ny + 2, nx + 3), np.int8)
+        self._mark_v = np.zeros((B, ny + 3, nx + 2), np.int8)
+        self._dist = np.zeros(shape_c)
+        self._fixed = np.zeros(shape_c, np.int32)
+        self._pin = np.zeros(shape_c)
+        self._jsave = np.zeros((B, self._jcell.shape[1], 2))
+        self._drains = np.array([[d.x0, d.y0, d.x1, d.y1] for d in liquid.drains], dtype=np.float64).reshape(-1, 4)
+        # a liquid jet emits liquid into its source cells: full coverage marks a full cell
+        self._jet_emit[:] = 1.0
+        # the level set: signed distance to the pool and blocks (union), at cell centres
+        x, y = self.cell_coordinates()
+        phi = np.full(x.shape, np.inf)
+        if liquid.depth > 0.0:
+            phi = y - liquid.depth
+        if liquid.blocks:
+            phi = np.minimum(phi, signed_distance(liquid.blocks, x, y, self.config.width, self.config.height))
+        self._c[:, 1:ny + 1, 1:nx + 1] = np.clip(phi, -lc.band, lc.band)
+        for b in range(B):
+            lk.open_area(self._area_static, self._sx[b], self._sy[b], self._area[b], self.flow.body is not None, nx, ny)
+            bk.fill_scalar_ghosts(self._c[b], self.kinds, nx, ny)
+            vol, _ = lk.liquid_volume(self._c[b], self._area[b], dx, nx, ny)
+            self.liquid_stats[b, lk.LS_VOLUME] = vol
+            self.liquid_stats[b, lk.LS_TARGET] = vol
+            lk.classify(self._c[b], self._wx[b], self._wy[b], self._ox[b], self._oy[b], self._gx[b], self._gy[b],
+                        self._dinv[b], self._q[b], lc.theta_min, nx, ny)
+
+    def _liquid_args(self) -> tuple:
+        return (self.liquid, self._src, self._area_static, self._area, self._ox, self._oy, self._gx, self._gy,
+                self._mark_u, self._mark_v, self._dist, self._fixed, self._pin, self._jsave, self._drains,
+                self.liquid_stats, self._lq)
+
     def _setup_member(self, b: int) -> None:
         nx, ny = self.nx, self.ny
         pk.inverse_diagonal(self._wx[b], self._wy[b], self._dinv[b], nx, ny)
         self._n_active[b] = max(1.0, float(np.count_nonzero(self._dinv[b])))
         if self._method == 1:
-            pk.mic0_factor(self._wx[b], self._wy[b], self._prec[b], nx, ny, self.config.pressure.mic_tau)
+            pk.mic0_factor(self._wx[b], self._wy[b], self._dinv[b], self._prec[b], nx, ny, self.config.pressure.mic_tau)
             return
         wx = np.zeros((ny + 3, nx + 3))
         wy = np.zeros((ny + 3, nx + 3))
@@ -379,6 +465,7 @@ class BatchSolver:
         nyv = self.ny if self.periodic_y else self.ny + 1
         for _ in range(n):
             check = (self.step_count + 1) % cfg.blowup.check_every == 0
+            self._lq[lk.Q_REINIT] = float((self.step_count + 1) % cfg.liquid.reinit_every == 0)
             kernel(self._u, self._v, self._u_new, self._v_new, self._u_tilde, self._v_tilde, self._u_hat,
                    self._v_hat, self._u_min, self._u_max, self._v_min, self._v_max,
                    self._c, self._c_new, self._c_hat, self._c_min, self._c_max, self._us_u, self._us_v,
@@ -389,7 +476,7 @@ class BatchSolver:
                    self._jet_side, self._jet_radius, self._jet_speed, self._jet_model, self._jet_depth,
                    self._jet_tau, self._jet_emit, self.jet_position, self.jet_tilt, self.jet_on,
                    self._visc_u, self._visc_v, self._zero_u, self._zero_v, self._zero_tang,
-                   "advect_density" in st, "pressure_gradient_before" in st, "jets" in st, "viscosity" in st,
+                   "advect_density" in st or self.liquid, "pressure_gradient_before" in st, "jets" in st, "viscosity" in st,
                    check, self._scheme, cfg.maccormack_clamp, self._method, pc.tol, pc.max_iter, self._singular,
                    pc.mg_omega, pc.mg_sweeps, vc.nu * self.dt / self.dx**2, vc.theta, vc.tol, vc.max_iter,
                    self.dt, self.dx, self.nx, self.ny, nxu, nyv,
@@ -397,10 +484,10 @@ class BatchSolver:
                    self.viscosity_iterations, self.viscosity_residual, self.kinetic_energy, self.max_speed,
                    self._finite, *self._body_args(),
                    self._obs_kind, self._obs_geo, self._mirror, self._cpts, self.contact_impulse,
-                   self.contact_approach, self.contact_touched, self.body_substeps)
+                   self.contact_approach, self.contact_touched, self.body_substeps, *self._liquid_args())
             self._u, self._u_new = self._u_new, self._u
             self._v, self._v_new = self._v_new, self._v
-            if "advect_density" in st:
+            if "advect_density" in st or self.liquid:
                 self._c, self._c_new = self._c_new, self._c
             self.step_count += 1
             self.time += self.dt
@@ -421,7 +508,8 @@ class BatchSolver:
                                   self._lvl_t, self._lvl_wx, self._lvl_wy, self._lvl_dinv, self._lnx, self._lny,
                                   self._coarse_inv, pc.mg_omega, pc.mg_sweeps, self._prec, self.kinds,
                                   self._tang, self._tmask, self.pressure_iterations, self.pressure_residual,
-                                  self.nx, self.ny, self.dx, self.dt, *(a for k, a in enumerate(self._body_args()) if k != 1))
+                                  self.nx, self.ny, self.dx, self.dt, *(a for k, a in enumerate(self._body_args()) if k != 1),
+                                  self.liquid, self._c, *self._liquid_args()[1:])
 
     def project(self) -> None:
         """Make the current velocity divergence-free (one projection, no time advance).
@@ -438,7 +526,7 @@ class BatchSolver:
         nxu = self.nx if self.periodic_x else self.nx + 1
         nyv = self.ny if self.periodic_y else self.ny + 1
         self._k(sk.diagnostics_batch)(self._u, self._v, self._wx, self._wy, self.dx, nxu, nyv, self.nx,
-                                      self.kinetic_energy, self.max_speed, self._finite)
+                                      self.kinetic_energy, self.max_speed, self._finite, self.liquid, self._gx, self._gy)
 
     def _check_blowup(self) -> None:
         bound = self.config.blowup.max_kinetic_energy
@@ -464,6 +552,8 @@ class BatchSolver:
                   "kinetic_energy": self.kinetic_energy}
         if self.flow.density:
             arrays["density"] = self._c
+        if self.liquid:
+            arrays.update(level_set=self._c, liquid_stats=self.liquid_stats)
         if self.flow.body is not None:
             arrays.update(body_state=self.body_state, body_force=self.body_force, body_sx=self._sx, body_sy=self._sy)
         attrs = {"scene": self.flow.name, "step": self.step_count, "time": self.time, "reason": reason,
@@ -487,6 +577,30 @@ class BatchSolver:
         if not self.flow.density:
             raise AttributeError("this flow carries no density (FlowSpec.density is False)")
         return self._c[:, 1:self.ny + 1, 1:self.nx + 1]
+
+    @property
+    def level_set(self) -> np.ndarray:
+        """(B, ny, nx) the liquid's level set at cell centres, m (signed distance, < 0 in the liquid)."""
+        if not self.liquid:
+            raise AttributeError("this flow has no liquid (FlowSpec.liquid is None)")
+        return self._c[:, 1:self.ny + 1, 1:self.nx + 1]
+
+    def liquid_fraction(self) -> np.ndarray:
+        """(B, ny, nx) liquid share of each cell's open area, in [0, 1] (from the level set)."""
+        return np.clip(0.5 - self.level_set / self.dx, 0.0, 1.0)
+
+    def liquid_volume(self) -> np.ndarray:
+        """(B,) liquid volume, m^2 per m of depth (the open area of each cell times its liquid fraction)."""
+        area = self._area[:, 1:self.ny + 1, 1:self.nx + 1]
+        return (self.liquid_fraction() * area).sum(axis=(1, 2)) * self.dx**2
+
+    def observed_velocity(self) -> np.ndarray:
+        """(B, ny, nx, 2) cell-centred velocity as a controller sees it: for a liquid, zero
+        outside it (paper Section 4.1); otherwise :meth:`cell_velocity`."""
+        vel = self.cell_velocity()
+        if self.liquid:
+            vel *= (self.level_set < 0.0)[..., None]
+        return vel
 
     @property
     def pressure(self) -> np.ndarray:
@@ -615,7 +729,8 @@ class BatchSolver:
             t = np.linspace(0.0, 2.0 * np.pi, n + 1)
             local = body.radius * np.stack([np.cos(t), np.sin(t)], axis=1)
         else:
-            a, w = body.arm_length, 0.5 * body.arm_width
+            a, w = body.bars
+            w *= 0.5
             local = np.array([[a, -w], [a, w], [w, w], [w, a], [-w, a], [-w, w], [-a, w], [-a, -w],
                               [-w, -w], [-w, -a], [w, -a], [w, -w], [a, -w]])
         th = self.body_state[:, 2]

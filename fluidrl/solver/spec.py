@@ -58,7 +58,7 @@ class Disk:
     """Names the obstacle in contact events; default "obstacle<k>"."""
 
 
-BODY_SHAPES = ("ball", "cross")
+BODY_SHAPES = ("ball", "cross", "box")
 
 
 @dataclass
@@ -71,9 +71,12 @@ class BodySpec:
     """
 
     shape: str = "ball"
-    """ball or cross (two perpendicular bars of equal length)."""
+    """ball, cross (two perpendicular bars of equal length) or box (a square; the validation
+    cases' floating box)."""
     radius: float = 0.25
     """Ball radius R, m."""
+    side: float = 0.5
+    """Box side length, m."""
     arm_length: float = 0.4
     """Cross: distance from the centre to a bar's tip, m."""
     arm_width: float = 0.16
@@ -101,6 +104,7 @@ class BodySpec:
     def validate(self, key: str = "scene.body") -> None:
         _check(self.shape in BODY_SHAPES, f"{key}.shape", f"one of {BODY_SHAPES}", self.shape)
         _check(self.radius > 0.0, f"{key}.radius", "> 0 m", self.radius)
+        _check(self.side > 0.0, f"{key}.side", "> 0 m", self.side)
         _check(self.arm_length > 0.0, f"{key}.arm_length", "> 0 m", self.arm_length)
         _check(0.0 < self.arm_width < 2.0 * self.arm_length, f"{key}.arm_width",
                f"in (0, 2 arm_length = {2 * self.arm_length:g}) m", self.arm_width)
@@ -114,21 +118,31 @@ class BodySpec:
         _check(len(self.velocity) == 2, f"{key}.velocity", "a list [vx, vy] in m/s", self.velocity)
 
     @property
+    def bars(self) -> tuple[float, float]:
+        """(centre to bar tip, full bar width), m: the cross's bars; a box is the cross whose
+        bars are both the square (the kernels draw both shapes the same way)."""
+        if self.shape == "box":
+            return 0.5 * self.side, self.side
+        return self.arm_length, self.arm_width
+
+    @property
     def bounding_radius(self) -> float:
         if self.shape == "ball":
             return self.radius
-        return float(np.hypot(self.arm_length, 0.5 * self.arm_width))
+        a, w = self.bars
+        return float(np.hypot(a, 0.5 * w))
 
     @property
     def half_thickness(self) -> float:
-        return self.radius if self.shape == "ball" else 0.5 * self.arm_width
+        return self.radius if self.shape == "ball" else 0.5 * self.bars[1]
 
     @property
     def area(self) -> float:
         """Exact area, m^2."""
         if self.shape == "ball":
             return float(np.pi * self.radius**2)
-        L, w = 2.0 * self.arm_length, self.arm_width
+        a, w = self.bars
+        L = 2.0 * a
         return 2.0 * L * w - w * w
 
     @property
@@ -136,7 +150,8 @@ class BodySpec:
         """Moment of inertia about the centre divided by the mass, m^2."""
         if self.shape == "ball":
             return 0.5 * self.radius**2
-        L, w = 2.0 * self.arm_length, self.arm_width
+        a, w = self.bars
+        L = 2.0 * a
         # two bars (each L x w, I = A (L^2 + w^2) / 12) minus the doubly counted centre square
         bar, sq = L * w, w * w
         inertia = 2.0 * bar * (L * L + w * w) / 12.0 - sq * (2.0 * w * w) / 12.0
@@ -174,6 +189,31 @@ class JetSpec:
 
 
 @dataclass
+class LiquidSpec:
+    """A liquid with a free surface under air (the air is a void at p = 0): where it starts,
+    where it leaves. Jets of a liquid flow inject liquid with their velocity."""
+
+    depth: float = 0.0
+    """Initial pool depth above the floor, m (0: no pool)."""
+    blocks: list = field(default_factory=list)
+    """Initial liquid rectangles (Box), e.g. a dam-break column; united with the pool."""
+    drains: list = field(default_factory=list)
+    """Regions (Box, m) where liquid leaves the domain: every cell whose centre lies inside is
+    emptied each step (a hole in the floor, say), so jets cannot fill the tank."""
+
+    def validate(self, width: float, height: float) -> None:
+        _check(0.0 <= self.depth < height, "scene.liquid.depth", f"in [0, {height:g}) m", self.depth)
+        for name in ("blocks", "drains"):
+            for k, bx in enumerate(getattr(self, name)):
+                if not isinstance(bx, Box):
+                    raise ConfigError(f"scene.liquid.{name}[{k}] must be a Box, got {type(bx).__name__}")
+                _check(bx.x1 > bx.x0 and bx.y1 > bx.y0, f"scene.liquid.{name}[{k}]",
+                       "a box with x1 > x0 and y1 > y0", (bx.x0, bx.y0, bx.x1, bx.y1))
+        _check(self.depth > 0.0 or bool(self.blocks), "scene.liquid", "a pool depth > 0 or at least one block",
+               self.depth)
+
+
+@dataclass
 class FlowSpec:
     """Boundaries, static solids, jets and the features the consumer needs."""
 
@@ -187,12 +227,15 @@ class FlowSpec:
     """A list of JetSpec."""
     body: BodySpec | None = None
     """The free rigid body, if any (two-way coupled)."""
+    liquid: LiquidSpec | None = None
+    """A liquid with a free surface (None: the domain is filled with one fluid, e.g. smoke)."""
     density: bool = False
     """Carry a passive smoke density (only when something reads it: a jet emits it, a logger shows it)."""
     name: str = "flow"
     """Named in error messages and dumps."""
 
-    def validate(self) -> None:
+    def validate(self, width: float | None = None, height: float | None = None) -> None:
+        """Check every field; with the domain size (m) the liquid's geometry too."""
         for side in SIDES:
             getattr(self, side).validate(f"scene.{side}")
         for a, b in (("left", "right"), ("bottom", "top")):
@@ -201,7 +244,7 @@ class FlowSpec:
         for k, jet in enumerate(self.jets):
             jet.validate(f"scene.jets[{k}]")
             _check(getattr(self, jet.side).kind == "wall", f"scene.jets[{k}].side", "a wall side", jet.side)
-        if any(j.model == "inflow" for j in self.jets) and not self.has_open_side:
+        if any(j.model == "inflow" for j in self.jets) and not self.has_open_side and self.liquid is None:
             raise ConfigError(
                     "scene.jets: an inflow jet needs at least one open side (a closed box fed by inflow has no "
                     "divergence-free solution); set scene.<side>.kind=open or use jet model 'force'"
@@ -211,6 +254,13 @@ class FlowSpec:
                 raise ConfigError(f"scene.obstacles[{k}] must be a Box or a Disk, got {type(ob).__name__}")
         if self.body is not None:
             self.body.validate()
+        if self.liquid is not None:
+            _check(not self.density, "scene.density", "false for a liquid flow (the liquid carries no smoke)",
+                   self.density)
+            _check(not self.periodic_y, "scene.bottom.kind", "a wall or open side for a liquid (gravity needs a floor)",
+                   self.bottom.kind)
+            if width is not None and height is not None:
+                self.liquid.validate(width, height)
 
     @property
     def contact_targets(self) -> list[str]:

@@ -355,15 +355,16 @@ def _apply_mic0(r, z, prec, wx, wy, nx, ny, singular, dinv, n_active):
 
 
 @njit
-def mic0_factor(wx, wy, prec, nx, ny, tau):
-    """MIC(0) preconditioner (Bridson 2015, Fig. 4.2), couplings to ghosts ignored; periodic
-    wrap-around couplings are left out of the factor (it stays an SPD preconditioner)."""
+def mic0_factor(wx, wy, dinv, prec, nx, ny, tau):
+    """MIC(0) preconditioner (Bridson 2015, Fig. 4.2) over the unknowns (dinv > 0), couplings to
+    ghosts ignored; periodic wrap-around couplings are left out of the factor (it stays an SPD
+    preconditioner)."""
     sigma = 0.25
     prec[:, :] = 0.0
     for j in range(1, ny + 1):
         for i in range(1, nx + 1):
             diag = wx[j, i] + wx[j, i + 1] + wy[j, i] + wy[j + 1, i]
-            if diag == 0.0:
+            if diag == 0.0 or dinv[j, i] == 0.0:
                 continue
             ax_l = -wx[j, i] if i > 1 else 0.0      # coupling to (i-1, j)
             ay_b = -wy[j, i] if j > 1 else 0.0      # coupling to (i, j-1)
@@ -449,7 +450,8 @@ def pcg_solve(q, b, r, z, p, ap, wx, wy, dinv, method, tol, max_iter, singular, 
         for j in range(1, ny + 1):
             for i in range(1, nx + 1):
                 q[j, i] += alpha * p[j, i]
-                val = r[j, i] - alpha * ap[j, i]
+                # cells that are not unknowns (air, pinned) see A p from their neighbours: keep r 0
+                val = r[j, i] - alpha * ap[j, i] if dinv[j, i] > 0.0 else 0.0
                 r[j, i] = val
                 rn2 += val * val
                 rsum += val

@@ -395,21 +395,34 @@ def rebuild_levels(wx, wy, dinv, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, use_mg):
 
 
 @njit(fastmath=FASTMATH)
-def prepare_body(state, param, sx, sy, wx, wy, wxs, wys, us_u, us_v, bbox, mass, minv, dinv,
-                 lvl_wx, lvl_wy, lvl_dinv, lnx, lny, method, prec, mic_tau, jcell, jval, dx, nx, ny,
-                 periodic_x, periodic_y):
-    """Everything the coupled solve needs at the body's current position and predicted velocity:
-    fractions, weights, solid face velocities, masses, preconditioner data and the J list.
-    Returns (J list length, number of pressure unknowns)."""
+def place_body(state, param, sx, sy, wx, wy, wxs, wys, us_u, us_v, bbox, mass, dx, nx, ny, periodic_x, periodic_y):
+    """The body's fractions, fluid weights, masses and solid face velocities at its current
+    position and predicted velocity (the previous footprint is given back first)."""
     clear_body(sx, sy, wx, wy, wxs, wys, us_u, us_v, bbox, nx, ny, periodic_x, periodic_y)
     rasterise_body(state, param, sx, sy, wx, wy, wxs, wys, bbox, mass, dx, nx, ny, periodic_x, periodic_y)
     body_face_velocity(state, mass, sx, sy, wx, wy, us_u, us_v, bbox, dx, nx, ny, periodic_x, periodic_y)
-    n_active = rebuild_levels(wx, wy, dinv, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, method == 0)
-    if method == 1:
-        mic0_factor(wx, wy, prec, nx, ny, mic_tau)
+
+
+@njit(fastmath=FASTMATH)
+def couple_body(state, mass, minv, sx, sy, dinv, bbox, jcell, jval, dx, nx, ny, periodic_x, periodic_y):
+    """Inverse masses and the J list over the pressure unknowns (dinv > 0); returns its length."""
     for a in range(3):
         minv[a] = 1.0 / mass[a]
-    nj = body_jacobian(state, mass, sx, sy, dinv, bbox, jcell, jval, dx, nx, ny, periodic_x, periodic_y)
+    return body_jacobian(state, mass, sx, sy, dinv, bbox, jcell, jval, dx, nx, ny, periodic_x, periodic_y)
+
+
+@njit(fastmath=FASTMATH)
+def prepare_body(state, param, sx, sy, wx, wy, wxs, wys, us_u, us_v, bbox, mass, minv, dinv,
+                 lvl_wx, lvl_wy, lvl_dinv, lnx, lny, method, prec, mic_tau, jcell, jval, dx, nx, ny,
+                 periodic_x, periodic_y):
+    """Everything the coupled solve of a single-phase fluid needs at the body's current position
+    and predicted velocity: fractions, weights, solid face velocities, masses, preconditioner
+    data and the J list. Returns (J list length, number of pressure unknowns)."""
+    place_body(state, param, sx, sy, wx, wy, wxs, wys, us_u, us_v, bbox, mass, dx, nx, ny, periodic_x, periodic_y)
+    n_active = rebuild_levels(wx, wy, dinv, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, method == 0)
+    if method == 1:
+        mic0_factor(wx, wy, dinv, prec, nx, ny, mic_tau)
+    nj = couple_body(state, mass, minv, sx, sy, dinv, bbox, jcell, jval, dx, nx, ny, periodic_x, periodic_y)
     return nj, n_active
 
 

@@ -16,9 +16,27 @@ from fluidrl.solver.kernels import FASTMATH
 from fluidrl.solver.kernels.advection import advect_semi_lagrangian, maccormack_correct
 from fluidrl.solver.kernels.boundary import fill_scalar_ghosts, fill_velocity_ghosts
 from fluidrl.solver.kernels.jets import apply_jets
+from fluidrl.solver.kernels.liquid import (
+    LS_PINNED,
+    LS_ROUNDS,
+    LS_SURFACE,
+    Q_LAYERS,
+    Q_MAX_OUTER,
+    Q_PUSH_ONLY,
+    Q_THETA_MIN,
+    classify,
+    extrapolate_velocity,
+    liquid_kinetic_energy,
+    maintain_level_set,
+    mask_rhs,
+    open_area,
+    push_only_solve,
+    subtract_gradient_liquid,
+)
 from fluidrl.solver.kernels.pressure import (
     add_pressure_gradient,
     divergence_rhs,
+    mic0_factor,
     pcg_solve,
     shift_wall_ghosts,
     subtract_gradient,
@@ -29,7 +47,9 @@ from fluidrl.solver.kernels.rigid import (
     P_REST_SPEED,
     advance_body,
     contact_velocities,
+    couple_body,
     finish_body,
+    place_body,
     prepare_body,
 )
 from fluidrl.solver.kernels.viscosity import diffuse_implicit
@@ -73,7 +93,9 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
                injected, p_iters, p_resid, v_iters, v_resid, kinetic, max_speed, finite,
                do_body, fluid_gravity, buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox,
                jcell, jval, nj, body_mass, body_minv, body_force, body_dv, obs_kind, obs_geo, mirror, cpts,
-               c_impulse, c_approach, c_touched, n_sub):
+               c_impulse, c_approach, c_touched, n_sub,
+               do_liquid, src, area_static, area, ox, oy, gx, gy, mark_u, mark_v, dist, fixed, pin, jsave, drains,
+               lstats, lq):
     """One time step of every simulation, all stages in one parallel loop over the batch.
 
     Reads (u, v, c) and writes the new state into (u_new, v_new, c_new) (the caller swaps them).
@@ -147,7 +169,10 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
             add_pressure_gradient(un, vn, q[b], wx[b], wy[b], 0.5, nx, ny, px, py)
         # --- jets
         if do_jets:
-            injected[b] = apply_jets(un, vn, cur_c, do_density, us_u[b], us_v[b], tang[b], tmask[b],
+            # a liquid jet's emission marks its source cells, which the liquid's maintenance fills
+            emit_into = src[b] if do_liquid else cur_c
+            injected[b] = apply_jets(un, vn, emit_into, do_density, us_u[b], us_v[b], tang[b],
+                                     tmask[b],
                                      tang_base, tmask_base, wx[b], wy[b], jet_side, jet_radius, jet_speed, jet_model,
                                      jet_depth, jet_tau, jet_emit, jet_pos[b], jet_tilt[b], jet_on[b],
                                      kinds, dt, dx, nx, ny)
@@ -156,8 +181,11 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
             fill_velocity_ghosts(un, vn, us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
             su = visc_u[b]
             sv = visc_v[b]
+            # a liquid's viscous faces are those of its last projection (the air's are held)
+            vwx = gx[b] if do_liquid else wx[b]
+            vwy = gy[b] if do_liquid else wy[b]
             it, res = diffuse_implicit(un, vn, su[0], sv[0], su[1], sv[1], su[2], sv[2], su[3], sv[3],
-                                       zero_u, zero_v, kinds, tang[b], zero_tang, tmask[b], wx[b], wy[b],
+                                       zero_u, zero_v, kinds, tang[b], zero_tang, tmask[b], vwx, vwy,
                                        visc_a, visc_theta, visc_tol, visc_max_iter, nx, ny)
             v_iters[b] = it
             v_resid[b] = res
@@ -189,11 +217,14 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
                 for a in range(3):
                     v_start[a] = st[3 + a]
         # --- projection (coupled with the body when there is one)
+        phi_now = c_new if do_density else c
         it, res = project_member(b, un, vn, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, tol, max_iter,
                                  singular, n_active, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny,
                                  coarse_inv, omega, sweeps, prec, kinds, tang, tmask, nx, ny, dx, dt, do_body,
                                  buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox, jcell, jval,
-                                 nj, body_mass, body_minv, body_force, body_dv)
+                                 nj, body_mass, body_minv, body_force, body_dv,
+                                 do_liquid, True, phi_now, src, area_static, area, ox, oy, gx, gy,
+                                 mark_u, mark_v, dist, fixed, pin, jsave, drains, lstats, lq)
         p_iters[b] = it
         p_resid[b] = res
         # --- the body moves (sub-stepped contacts); its new fractions are rasterised next step
@@ -204,7 +235,10 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
                                     dt, drift, cpts[b], c_impulse[b], c_approach[b], c_touched[b])
         # --- diagnostics
         if do_diagnostics:
-            ke, vmax = kinetic_energy(un, vn, wx[b], wy[b], dx, nxu, nyv, nx)
+            if do_liquid:
+                ke, vmax = liquid_kinetic_energy(un, vn, wx[b], wy[b], gx[b], gy[b], nxu, nyv, nx, dx)
+            else:
+                ke, vmax = kinetic_energy(un, vn, wx[b], wy[b], dx, nxu, nyv, nx)
             kinetic[b] = ke
             max_speed[b] = vmax
             finite[b] = np.isfinite(ke)
@@ -231,10 +265,14 @@ def kinetic_energy(ub, vb, wxb, wyb, dx, nxu, nyv, nx):
 
 
 @batch_kernel
-def diagnostics_batch(u, v, wx, wy, dx, nxu, nyv, nx, kinetic, max_speed, finite):
-    """Kinetic energy, max face speed and the all-finite flag of every simulation."""
+def diagnostics_batch(u, v, wx, wy, dx, nxu, nyv, nx, kinetic, max_speed, finite, do_liquid, gx, gy):
+    """Kinetic energy, max face speed and the all-finite flag of every simulation (a liquid's
+    over the faces touching the liquid)."""
     for b in prange(u.shape[0]):
-        ke, vmax = kinetic_energy(u[b], v[b], wx[b], wy[b], dx, nxu, nyv, nx)
+        if do_liquid:
+            ke, vmax = liquid_kinetic_energy(u[b], v[b], wx[b], wy[b], gx[b], gy[b], nxu, nyv, nx, dx)
+        else:
+            ke, vmax = kinetic_energy(u[b], v[b], wx[b], wy[b], dx, nxu, nyv, nx)
         kinetic[b] = ke
         max_speed[b] = vmax
         finite[b] = np.isfinite(ke)
@@ -245,15 +283,19 @@ def project_batch(u, v, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, t
                   n_active, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
                   omega, sweeps, prec, kinds, tang, tmask, iters, resid, nx, ny, dx, dt,
                   do_body, buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox,
-                  jcell, jval, nj, body_mass, body_minv, body_force, body_dv):
-    """Pressure projection of every simulation (coupled with its body, which does not move);
-    iters[b], resid[b] report the PCG solve."""
+                  jcell, jval, nj, body_mass, body_minv, body_force, body_dv,
+                  do_liquid, phi, src, area_static, area, ox, oy, gx, gy, mark_u, mark_v, dist, fixed, pin, jsave,
+                  drains, lstats, lq):
+    """Pressure projection of every simulation (coupled with its body, which does not move; a
+    liquid's level set is not maintained here); iters[b], resid[b] report the PCG solve."""
     for b in prange(u.shape[0]):
         it, res = project_member(b, u[b], v[b], us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, tol, max_iter,
                                  singular, n_active, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny,
                                  coarse_inv, omega, sweeps, prec, kinds, tang, tmask, nx, ny, dx, dt, do_body,
                                  buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox, jcell, jval,
-                                 nj, body_mass, body_minv, body_force, body_dv)
+                                 nj, body_mass, body_minv, body_force, body_dv,
+                                 do_liquid, False, phi, src, area_static, area, ox, oy, gx, gy, mark_u, mark_v, dist,
+                                 fixed, pin, jsave, drains, lstats, lq)
         iters[b] = it
         resid[b] = res
 
@@ -262,13 +304,79 @@ def project_batch(u, v, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, t
 def project_member(b, ub, vb, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, tol, max_iter, singular,
                    n_active, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv, omega, sweeps,
                    prec, kinds, tang, tmask, nx, ny, dx, dt, do_body, buoyancy_g, mic_tau, body_state, body_param,
-                   sx, sy, wxs, wys, bbox, jcell, jval, nj, body_mass, body_minv, body_force, body_dv):
+                   sx, sy, wxs, wys, bbox, jcell, jval, nj, body_mass, body_minv, body_force, body_dv,
+                   do_liquid, maintain, phi, src, area_static, area, ox, oy, gx, gy, mark_u, mark_v, dist, fixed,
+                   pin, jsave, drains, lstats, lq):
     """The projection of batch member b (velocity ub, vb; the other arrays batched), coupled with
     its body when do_body: the body's geometry at its current position and predicted velocity,
-    the PCG solve, V = V* + M^-1 J^T q, then the fluid update. Returns (iterations, residual)."""
+    the PCG solve, V = V* + M^-1 J^T q, then the fluid update. Returns (iterations, residual).
+
+    With do_liquid the fluid is the liquid where phi[b] < 0 (:mod:`fluidrl.solver.kernels.liquid`):
+    when maintain, the level set's sources, drains, reinitialisation and volume correction come
+    first (at the body's new footprint); then the ghost-fluid operator, the solve (push-only at
+    the body when lq[Q_PUSH_ONLY]), the update and the extrapolation of the velocity into the air.
+    """
     px = kinds[0] == 2
     py = kinds[2] == 2
     sing = singular
+    if do_liquid:
+        phib = phi[b]
+        if do_body:
+            place_body(body_state[b], body_param, sx[b], sy[b], wx[b], wy[b], wxs, wys, us_u[b], us_v[b], bbox[b],
+                       body_mass[b], dx, nx, ny, px, py)
+        open_area(area_static, sx[b], sy[b], area[b], do_body, nx, ny)
+        if maintain:
+            maintain_level_set(phib, src[b], drains, area[b], dist[b], fixed[b], lstats[b], lq, kinds, ub, vb, us_u[b],
+                               us_v[b], dx, dt, nx, ny)
+        else:
+            fill_scalar_ghosts(phib, kinds, nx, ny)
+        n_act, n_surf, top = classify(phib, wx[b], wy[b], ox[b], oy[b], gx[b], gy[b], dinv[b], q[b],
+                                      lq[Q_THETA_MIN], nx, ny)
+        n_active[b] = max(n_act, 1)
+        lstats[b, LS_SURFACE] = n_surf
+        # the liquid fills the bottom rows: the solve's loops stop at the highest unknown, and
+        # the row above it (read by the stencils) is cleared of the last step's CG vectors
+        rows = np.empty(1, np.int64)
+        rows[0] = min(top + 1, ny)
+        for i in range(nx + 2):
+            p[b, rows[0] + 1, i] = 0.0
+            z[b, rows[0] + 1, i] = 0.0
+        if method == 1:
+            mic0_factor(ox[b], oy[b], dinv[b], prec[b], nx, rows[0], mic_tau)
+        sing = singular and n_surf == 0
+        if do_body:
+            nj[b] = couple_body(body_state[b], body_mass[b], body_minv[b], sx[b], sy[b], dinv[b], bbox[b], jcell[b],
+                                jval[b], dx, nx, ny, px, py)
+            sing = sing and body_mass[b, 5] < 1e-9
+        divergence_rhs(ub, vb, us_u[b], us_v[b], wx[b], wy[b], rhs[b], nx, ny)
+        mask_rhs(rhs[b], dinv[b], nx, ny)
+        bsum = 0.0
+        if sing:
+            for j in range(1, ny + 1):
+                for i in range(1, nx + 1):
+                    bsum += rhs[b, j, i]
+        if do_body and lq[Q_PUSH_ONLY] > 0.0:
+            it, res, rounds, npin = push_only_solve(q[b], rhs[b], r[b], z[b], p[b], ap[b], ox[b], oy[b], dinv[b],
+                                                    method, tol, max_iter, n_active[b], lvl_b[b], lvl_x[b], lvl_t[b],
+                                                    lvl_wx[b], lvl_wy[b], lvl_dinv[b], lnx, rows, coarse_inv[b], omega,
+                                                    sweeps, prec[b], mic_tau, px, py, jcell[b], jval[b], nj[b],
+                                                    body_minv[b], pin[b], jsave[b], int(lq[Q_MAX_OUTER]))
+            lstats[b, LS_ROUNDS] = rounds
+            lstats[b, LS_PINNED] = npin
+        else:
+            it, res = pcg_solve(q[b], rhs[b], r[b], z[b], p[b], ap[b], ox[b], oy[b], dinv[b], method, tol, max_iter,
+                                sing, n_active[b], bsum, lvl_b[b], lvl_x[b], lvl_t[b], lvl_wx[b], lvl_wy[b],
+                                lvl_dinv[b], lnx, rows, coarse_inv[b], omega, sweeps, prec[b], px, py, jcell[b],
+                                jval[b], nj[b], body_minv[b])
+        if do_body:
+            finish_body(body_state[b], q[b], jcell[b], jval[b], nj[b], body_minv[b], body_mass[b], body_force[b],
+                        body_dv[b], sx[b], sy[b], wx[b], wy[b], us_u[b], us_v[b], bbox[b], 0.0, dx, dt, nx, ny,
+                        px, py)
+        subtract_gradient_liquid(ub, vb, q[b], us_u[b], us_v[b], wx[b], wy[b], gx[b], gy[b], nx, ny, px, py)
+        extrapolate_velocity(ub, vb, gx[b], gy[b], wx[b], wy[b], mark_u[b], mark_v[b], int(lq[Q_LAYERS]), nx, ny,
+                             px)
+        fill_velocity_ghosts(ub, vb, us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
+        return it, res
     if do_body:
         nj[b], n_act = prepare_body(body_state[b], body_param, sx[b], sy[b], wx[b], wy[b], wxs, wys, us_u[b],
                                     us_v[b], bbox[b], body_mass[b], body_minv[b], dinv[b], lvl_wx[b], lvl_wy[b],
