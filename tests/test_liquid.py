@@ -353,3 +353,22 @@ def test_liquid_solver_config_composes_and_runs():
     sim = BatchSolver(solver, FlowSpec(liquid=LiquidSpec(depth=0.5)), 1)
     sim.step(2)
     assert sim.stages[0] == "advect_level_set" and "project_liquid" in sim.stages
+
+
+def test_liquid_projection_and_blow_up_dump(tmp_path):
+    """set_velocity(project=True) projects over the liquid only (the air keeps no divergence
+    that matters); a blown-up liquid dumps its level set and its books with the state."""
+    from fluidrl.log.hdf5 import read_h5
+    from fluidrl.solver.solver import BlowUpError
+
+    cfg = _liquid(nx=64, ny=32, width=2.0, height=1.0, dt=0.01,
+                  blowup=dataclasses.replace(SolverConfig().blowup, max_kinetic_energy=50.0, dump_dir=str(tmp_path)))
+    sim = BatchSolver(cfg, FlowSpec(liquid=LiquidSpec(depth=0.5), name="liquid_blowtest"), 1)
+    sim.set_velocity(lambda x, y: np.sin(np.pi * x) * np.cos(3 * y), lambda x, y: np.cos(2 * x) * y, project=True)
+    div = sim.divergence()[0][(sim.level_set[0] < 0) & (sim._dinv[0, 1:-1, 1:-1] > 0)]
+    assert np.abs(div).max() <= 1e-4
+    sim.set_velocity(lambda x, y: 100.0 + 0.0 * x, lambda x, y: 0.0 * x)
+    with pytest.raises(BlowUpError, match="liquid_blowtest") as info:
+        sim.step(3)
+    arrays, _ = read_h5(info.value.dump_path)
+    assert arrays["level_set"].shape == sim._c.shape and "liquid_stats" in arrays
