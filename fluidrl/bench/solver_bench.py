@@ -249,14 +249,27 @@ def _time_free(sim: BatchSolver, bench: BenchConfig) -> float:
 
 def _batched_throughput(bench, solver, flow_of, throughput) -> None:
     """Add the batched aggregate env-steps/s of the ball and the cross (flow_of(body) builds the
-    scene) to throughput[shape], which holds the single run's figures of the same session."""
+    scene) to throughput[shape]. The single simulation and the batch alternate window by window
+    and the ratio is the median of the pairs' ratios, so machine noise between the two
+    measurements does not enter it."""
     for shape, body in (("ball", bench.ball), ("cross", bench.cross)):
-        simb = BatchSolver(solver, flow_of(body), bench.batch)
-        many = time_steps(simb, bench, np.linspace(0.0, 3.0, bench.batch, endpoint=False))
-        single = throughput[shape]["single_steps_per_s"]
+        one = BatchSolver(solver, flow_of(body), 1)
+        many = BatchSolver(solver, flow_of(body), bench.batch)
+        phase = np.linspace(0.0, 3.0, bench.batch, endpoint=False)
+        cases.run_smoke_jet(one, max(bench.warmup_steps, 1))
+        cases.run_smoke_jet(many, max(bench.warmup_steps, 1), phase)
+        singles, batches = [], []
+        for _ in range(bench.windows):
+            for sim, rates, ph in ((one, singles, None), (many, batches, phase)):
+                t0 = time.perf_counter()
+                cases.run_smoke_jet(sim, bench.window_steps, ph)
+                rates.append(bench.window_steps / (time.perf_counter() - t0))
+        ratios = [b * bench.batch / s for s, b in zip(singles, batches)]
         throughput[shape].update(batch=bench.batch, threads=numba.get_num_threads(),
-                                 aggregate_env_steps_per_s=many["steps_per_s"] * bench.batch,
-                                 aggregate_over_single=many["steps_per_s"] * bench.batch / single)
+                                 interleaved_single_steps_per_s=statistics.median(singles),
+                                 aggregate_env_steps_per_s=statistics.median(batches) * bench.batch,
+                                 aggregate_over_single=statistics.median(ratios),
+                                 aggregate_over_single_windows=ratios)
 
 
 def _case_smoke_body(bench, solver, out, full):
@@ -439,7 +452,8 @@ def _print_table(results: dict) -> None:
                 console.print(f"{fluid}+{shape}: one simulation {t['single_steps_per_s']:.0f} steps/s on one core "
                               f"({t['pressure_iterations']:.1f} PCG it); batch of {t['batch']} on {t['threads']} threads: "
                               f"{t['aggregate_env_steps_per_s']:.0f} env-steps/s in aggregate "
-                              f"({t['aggregate_over_single']:.2f}x); no body: {res['no_body_steps_per_s']:.0f} steps/s")
+                              f"({t['aggregate_over_single']:.2f}x, windows interleaved with a single simulation); "
+                              f"no body: {res['no_body_steps_per_s']:.0f} steps/s")
         if "smoke_mic0pcg_steps_per_s" in res:
             console.print(f"liquid jet scene without a body {res['no_body_steps_per_s']:.0f} steps/s "
                           f"({100 * res['liquid_unknowns_fraction']:.0f} % of the cells are unknowns) against the smoke "

@@ -151,7 +151,7 @@ class BatchSolver:
         if self.flow.density or self.liquid:
             self._c = np.zeros(shape_c, dt)
             self._c_new = np.zeros(shape_c, dt)
-            ext_c = shape_c if maccormack else (B, 1, 1)
+            ext_c = shape_c if maccormack and self.flow.density else (B, 1, 1)   # a level set is traced SL
             self._c_hat, self._c_min, self._c_max = (np.zeros(ext_c, dt) for _ in range(3))
         else:
             self._c, self._c_new, self._c_hat, self._c_min, self._c_max = (np.zeros((B, 1, 1), dt) for _ in range(5))

@@ -99,7 +99,7 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
     """One time step of every simulation, all stages in one parallel loop over the batch.
 
     Reads (u, v, c) and writes the new state into (u_new, v_new, c_new) (the caller swaps them).
-    Stage order: density advection (by the old velocity), velocity advection (with the
+    Stage order: density (or level-set) advection by the old velocity, velocity advection (with the
     trapezoidal pressure split if do_split), jets, implicit viscosity, gravity on the fluid (if
     fluid_gravity > 0, m/s per step), the rigid body's predicted velocity (gravity, contacts),
     the coupled projection, the body's motion with its contacts, diagnostics.
@@ -122,7 +122,9 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
             cb = c[b]
             cn = c_new[b]
             fill_scalar_ghosts(cb, kinds, nx, ny)
-            if scheme == 0:
+            # a level set is always traced semi-Lagrangian: MacCormack on it (capped at the band,
+            # reinitialised each step) made the dam-break front erratic (docs/solver.md)
+            if scheme == 0 or do_liquid:
                 advect_semi_lagrangian(cb, ub, vb, cn, c_min[b], c_max[b], 2, nx, ny, dt, dx, width, height,
                                        px, py, False)
             else:
