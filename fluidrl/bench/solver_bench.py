@@ -247,6 +247,20 @@ def _time_free(sim: BatchSolver, bench: BenchConfig) -> float:
     return statistics.median(rates)
 
 
+def _single_throughput(bench, solver, flow_of, fluid: str) -> dict:
+    """env-steps/s of one simulation of the scene flow_of(body) for the ball and the cross, on one
+    core (run before any parallel measurement); returns {shape: figures}."""
+    throughput = {}
+    for shape, body in (("ball", bench.ball), ("cross", bench.cross)):
+        sim = BatchSolver(solver, flow_of(body), 1)
+        r = time_steps(sim, bench)
+        throughput[shape] = {"single_steps_per_s": r["steps_per_s"], "pressure_iterations": r["pressure_iterations"],
+                             "pressure_residual": r["pressure_residual"], "stages": sim.stages}
+        print(f"  {fluid}+{shape} {r['steps_per_s']:.0f} steps/s on one core, {r['pressure_iterations']:.1f} PCG it, "
+              f"residual <= {r['pressure_residual']:.1e}", flush=True)
+    return throughput
+
+
 def _batched_throughput(bench, solver, flow_of, throughput) -> None:
     """Add the batched aggregate env-steps/s of the ball and the cross (flow_of(body) builds the
     scene) to throughput[shape]. The single simulation and the batch alternate window by window
@@ -300,14 +314,7 @@ def _case_smoke_body(bench, solver, out, full):
             print(f"  ball on jet {rows[-1]['config']:22s} max |y - y_ref| {err:.4f} m  {rows[-1]['steps_per_s']:.0f} steps/s",
                   flush=True)
     # env-steps/s of the scene with a moving, firing jet (single runs before any parallel one)
-    throughput = {}
-    for shape, body in (("ball", bench.ball), ("cross", bench.cross)):
-        sim = BatchSolver(solver, cases.smoke_body_flow(body), 1)
-        r = time_steps(sim, bench)
-        throughput[shape] = {"single_steps_per_s": r["steps_per_s"], "pressure_iterations": r["pressure_iterations"],
-                             "pressure_residual": r["pressure_residual"], "stages": sim.stages}
-        print(f"  smoke+{shape} {r['steps_per_s']:.0f} steps/s on one core, {r['pressure_iterations']:.1f} PCG it",
-              flush=True)
+    throughput = _single_throughput(bench, solver, cases.smoke_body_flow, "smoke")
     no_body = time_steps(BatchSolver(solver, cases.smoke_jet_flow(), 1), bench)["steps_per_s"]
     # adaptive grid (Zhu et al. 2013; paper Fig. 3) at best: the whole domain at half resolution
     # plus a fine patch, both as plain uniform solves, ignoring the coupling between them
@@ -376,14 +383,7 @@ def _case_liquid(bench, solver, out, full):
                          "late_front_speed": r["speeds"][-1], "ritter_bound": r["ritter_bound"]})
             print(f"  dam break {rows[-1]['config']:24s} front x/a {r['fronts'][-1]:.3f} (ref {ref['fronts'][-1]:.3f}) "
                   f"level-set drift {100 * r['level_set_drift']:.1f} %  {rows[-1]['steps_per_s']:.0f} steps/s", flush=True)
-    throughput = {}
-    for shape, body in (("ball", bench.ball), ("cross", bench.cross)):
-        sim = BatchSolver(lsolver, cases.liquid_jet_flow(body), 1)
-        r = time_steps(sim, bench)
-        throughput[shape] = {"single_steps_per_s": r["steps_per_s"], "pressure_iterations": r["pressure_iterations"],
-                             "pressure_residual": r["pressure_residual"], "stages": sim.stages}
-        print(f"  liquid+{shape} {r['steps_per_s']:.0f} steps/s on one core, {r['pressure_iterations']:.1f} PCG it, "
-              f"residual <= {r['pressure_residual']:.1e}", flush=True)
+    throughput = _single_throughput(bench, lsolver, cases.liquid_jet_flow, "liquid")
     no_body_sim = BatchSolver(lsolver, cases.liquid_jet_flow(), 1)
     no_body = time_steps(no_body_sim, bench)["steps_per_s"]
     # liquid fills part of the domain: the same scene as smoke with the same pressure solver
