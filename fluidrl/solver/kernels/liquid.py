@@ -34,7 +34,7 @@ from numba import njit
 
 from fluidrl.solver.kernels import FASTMATH
 from fluidrl.solver.kernels.boundary import fill_scalar_ghosts
-from fluidrl.solver.kernels.pressure import mic0_factor, pcg_solve
+from fluidrl.solver.kernels.pressure import mic0_factor, pcg_solve, wrap_seam_faces
 from fluidrl.solver.kernels.rigid import jacobian_transpose
 
 # per-simulation liquid statistics, ``stats`` (NSTAT,): volumes in m^2 (per m of depth)
@@ -178,12 +178,7 @@ def subtract_gradient_liquid(u_face, v_face, q, us_u, us_v, wx, wy, gx, gy, nx, 
                     v_face[j, i] -= g * (q[j, i] - q[j - 1, i])
             else:
                 v_face[j, i] = us_v[j, i]
-    if periodic_x:
-        for j in range(1, ny + 1):
-            u_face[j, nx + 1] = u_face[j, 1]
-    if periodic_y:
-        for i in range(1, nx + 1):
-            v_face[ny + 1, i] = v_face[1, i]
+    wrap_seam_faces(u_face, v_face, nx, ny, periodic_x, periodic_y)
 
 
 @njit(fastmath=FASTMATH)

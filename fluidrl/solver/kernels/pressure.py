@@ -46,6 +46,17 @@ def divergence_rhs(u_face, v_face, us_u, us_v, wx, wy, b, nx, ny):
 
 
 @njit(fastmath=FASTMATH)
+def wrap_seam_faces(u_face, v_face, nx, ny, periodic_x, periodic_y):
+    """On a periodic axis the last face duplicates the first: copy it after an update."""
+    if periodic_x:
+        for j in range(1, ny + 1):
+            u_face[j, nx + 1] = u_face[j, 1]
+    if periodic_y:
+        for i in range(1, nx + 1):
+            v_face[ny + 1, i] = v_face[1, i]
+
+
+@njit(fastmath=FASTMATH)
 def subtract_gradient(u_face, v_face, q, us_u, us_v, wx, wy, nx, ny, periodic_x, periodic_y):
     """Velocity update after the solve (q ghosts must be wrapped / zero)."""
     for j in range(1, ny + 1):
@@ -60,12 +71,7 @@ def subtract_gradient(u_face, v_face, q, us_u, us_v, wx, wy, nx, ny, periodic_x,
                 v_face[j, i] -= q[j, i] - q[j - 1, i]
             else:
                 v_face[j, i] = us_v[j, i]
-    if periodic_x:
-        for j in range(1, ny + 1):
-            u_face[j, nx + 1] = u_face[j, 1]
-    if periodic_y:
-        for i in range(1, nx + 1):
-            v_face[ny + 1, i] = v_face[1, i]
+    wrap_seam_faces(u_face, v_face, nx, ny, periodic_x, periodic_y)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -492,12 +498,7 @@ def add_pressure_gradient(u_face, v_face, q, wx, wy, factor, nx, ny, periodic_x,
         for i in range(1, nx + 1):
             if wy[j, i] > 0.0:
                 v_face[j, i] += factor * (q[j, i] - q[j - 1, i])
-    if periodic_x:
-        for j in range(1, ny + 1):
-            u_face[j, nx + 1] = u_face[j, 1]
-    if periodic_y:
-        for i in range(1, nx + 1):
-            v_face[ny + 1, i] = v_face[1, i]
+    wrap_seam_faces(u_face, v_face, nx, ny, periodic_x, periodic_y)
 
 
 @njit(fastmath=FASTMATH)
