@@ -53,6 +53,15 @@ COMMANDS = {
         run="run_bench",
         examples=("fluidrl bench", "fluidrl bench solver.nx=320 bench.mode=full", "fluidrl bench --cfg job"),
     ),
+    "play": Command(
+        summary="run a scene under a controller: task metrics, frames/s, Rerun recording (+ MP4)",
+        config_name="play",
+        check="play_job",
+        run="run_play",
+        examples=("fluidrl play scene=balance_smoke_ball controller=scripted",
+                  "fluidrl play scene=music controller=random episodes=20",
+                  "fluidrl play scene=balance_liquid_ball video=true"),
+    ),
 }
 
 

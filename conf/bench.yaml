@@ -18,10 +18,20 @@ bench:
     - smoke_jet
     - smoke_body          # two-way coupled ball and cross: trajectory error, env-steps/s, adaptive-grid estimate
     - liquid              # dam break run time against error per level-set scheme, liquid+ball/cross env-steps/s, volume books
+    - scenes              # env-steps/s of each scene's vector env; full mode: random vs scripted over scene_episodes seeded episodes
   warmup_steps: 20        # steps before timing starts (numba compilation happens here)
   windows: 5              # timing windows per measurement; the median is reported
   window_steps: 50        # solver steps per timing window
   batch: 8                # simulations stepped together in the batched timing
+  scenes:                 # conf/scene/ names of the scenes case
+    - balance_smoke_ball
+    - balance_smoke_cross
+    - balance_liquid_ball
+    - balance_liquid_cross
+    - ballgame_winwin
+    - ballgame_zerosum
+    - music
+  scene_episodes: 20      # seeded episodes per controller in the scenes case's evaluation (full mode)
   record: true            # write a Rerun recording of the smoke jet scene
   plot: true              # write the run time against error PNG
 

@@ -10,7 +10,11 @@ Importing this module registers the structured schemas with Hydra's ConfigStore:
   ``conf/solver/*.yaml`` (their defaults list starts with ``/solver_schema@_here_``);
 - ``bench_schema``: :class:`~fluidrl.bench.config.BenchConfig`, placed at ``bench`` by
   ``conf/bench.yaml`` (``bench_schema@bench``);
-- ``body_schema``: :class:`~fluidrl.solver.spec.BodySpec`, the base of every ``conf/body/*.yaml``.
+- ``body_schema``: :class:`~fluidrl.solver.spec.BodySpec`, the base of every ``conf/body/*.yaml``;
+- ``<kind>_scene_schema`` (balance, winwin, zerosum, music): the scene configs of
+  ``fluidrl.scenes``, the base of ``conf/scene_base/*.yaml``;
+- ``<kind>_reward_schema``: the reward weights of ``fluidrl.scenes.rewards``, the base of
+  ``conf/reward/*.yaml``;
 
 So composing a config refuses an unknown key or a value of the wrong type, and converting a section
 with :func:`solver_config` / :func:`bench_config` checks it again and runs each dataclass's
@@ -29,6 +33,9 @@ from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
 
 from fluidrl.bench.config import BenchConfig
+from fluidrl.play import PlayConfig
+from fluidrl.scenes import SCENE_KINDS, scene_classes
+from fluidrl.scenes.rewards import REWARDS
 from fluidrl.solver.config import ConfigError, SolverConfig
 from fluidrl.solver.spec import BodySpec
 
@@ -45,6 +52,10 @@ def register_configs() -> None:
     cs.store(name="solver_schema", node=SolverConfig)
     cs.store(name="bench_schema", node=BenchConfig)
     cs.store(name="body_schema", node=BodySpec)
+    for kind in SCENE_KINDS:
+        cs.store(name=f"{kind}_scene_schema", node=scene_classes(kind)[0])
+    for kind, schema in REWARDS.items():
+        cs.store(name=f"{kind}_reward_schema", node=schema)
 
 
 register_configs()
@@ -86,6 +97,8 @@ def _full_key(section: str, exc: OmegaConfBaseException) -> str:
     from the merge of plain values carry it relative to the section (``dt``).
     """
     key = str(exc.full_key)
+    if not section:
+        return key
     return key if key == section or key.startswith(f"{section}.") else f"{section}.{key}"
 
 
@@ -172,4 +185,105 @@ def run_bench(cfg: DictConfig, output_dir: str | Path) -> dict:
     # Imported here so that checking a config (and `fluidrl --help`) does not load numba kernels.
     from fluidrl.bench.solver_bench import run
 
-    return run(bench=bench, solver=solver, output_dir=Path(output_dir))
+    scenes = {name: compose_scene(name) for name in bench.scenes} if "scenes" in bench.cases else None
+    return run(bench=bench, solver=solver, output_dir=Path(output_dir), scenes=scenes)
+
+
+# ----------------------------------------------------------------------------------------------
+# scenes: typed configs, environments, play
+# ----------------------------------------------------------------------------------------------
+def scene_job(cfg: DictConfig, sections: tuple[str, ...] = ("scene", "reward", "solver")):
+    """Typed (scene, reward, solver) configs from a composed config with those sections.
+
+    The scene and reward schemas are chosen by their ``kind``; the scene's geometry is checked
+    against the solver's domain, and the scene kind against the reward kind.
+
+    Raises:
+        ConfigError: any key unknown, mistyped or out of range (one line naming it).
+    """
+    _refuse_unknown_sections(cfg, sections)
+    solver = solver_config(cfg.solver)
+    kind = cfg.scene.get("kind", None)
+    if kind not in SCENE_KINDS:
+        raise ConfigError(f"scene.kind must be one of {tuple(SCENE_KINDS)}, got {kind!r}")
+    scene = _to_typed(scene_classes(kind)[0], cfg.scene, "scene")
+    rkind = cfg.reward.get("kind", None)
+    if rkind not in REWARDS:
+        raise ConfigError(f"reward.kind must be one of {tuple(REWARDS)}, got {rkind!r}")
+    reward = _to_typed(REWARDS[rkind], cfg.reward, "reward")
+    scene.body.validate("scene.body")
+    scene.validate(solver.width, solver.height)
+    reward.validate()
+    return scene, reward, solver
+
+
+def compose_scene(scene: str, overrides: tuple[str, ...] | list[str] = ()):
+    """Compose ``conf/play.yaml`` with ``scene=<scene>`` and the overrides (Hydra's compose API),
+    and return the typed (scene, reward, solver) configs."""
+    from hydra import compose, initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+
+    overrides = [f"scene={scene}", *overrides]
+    if GlobalHydra.instance().is_initialized():   # inside a Hydra job (fluidrl bench): its search path serves
+        cfg = compose("play", overrides=overrides)
+    else:
+        with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
+            cfg = compose("play", overrides=overrides)
+    return scene_job(cfg, ("scene", "reward", "solver", *_PLAY_KEYS))
+
+
+def make_scene(scene: str, overrides: tuple[str, ...] | list[str] = (), batch: int = 1):
+    """A named scene (``conf/scene/<scene>.yaml``) over B simulations."""
+    from fluidrl.scenes import build_scene
+
+    return build_scene(*compose_scene(scene, overrides), batch=batch)
+
+
+def make_env(scene: str = "balance_smoke_ball", overrides: tuple[str, ...] | list[str] = (), num_envs: int | None = None,
+             render_mode: str | None = None, opponent=None):
+    """The gymnasium entry point of the registered ``fluidrl/...`` environments.
+
+    Args:
+        scene: ``conf/scene/<scene>.yaml``.
+        overrides: Hydra overrides, e.g. ``["scene.observation=low_dim", "solver.threads=1"]``.
+        num_envs: None for a :class:`~fluidrl.scenes.env.FluidEnv`; B for a
+            :class:`~fluidrl.scenes.env.FluidVectorEnv` stepping B simulations in one batch.
+        render_mode: "rgb_array" or None (single environment only).
+        opponent: the right player's controller in a ball game (default: scripted).
+    """
+    from fluidrl.scenes.env import FluidEnv, FluidVectorEnv
+
+    if num_envs is None:
+        return FluidEnv(make_scene(scene, overrides, 1), opponent=opponent, render_mode=render_mode)
+    return FluidVectorEnv(make_scene(scene, overrides, num_envs), opponent=opponent)
+
+
+_PLAY_KEYS = tuple(f.name for f in dataclasses.fields(PlayConfig))
+
+
+def play_job(cfg: DictConfig):
+    """Typed (play, scene, reward, solver) configs of the ``play`` command (whose own keys sit at
+    the top level: ``fluidrl play controller=random video=true``)."""
+    scene, reward, solver = scene_job(cfg, ("scene", "reward", "solver", *_PLAY_KEYS))
+    play = _to_typed(PlayConfig, {k: cfg[k] for k in _PLAY_KEYS}, "")
+    play.validate()
+    return play, scene, reward, solver
+
+
+def run_play(cfg: DictConfig, output_dir: str | Path) -> dict:
+    """Run ``fluidrl play``: episodes of a scene under a controller, metrics, recording, video."""
+    play, scene, reward, solver = play_job(cfg)
+    if solver.blowup.dump_dir == ".":
+        solver = dataclasses.replace(solver, blowup=dataclasses.replace(solver.blowup, dump_dir=str(output_dir)))
+    from fluidrl.play import run
+
+    return run(play=play, scene=scene, reward=reward, solver=solver, output_dir=Path(output_dir))
+
+
+def make_parallel_env(scene: str = "ballgame_winwin", overrides: tuple[str, ...] | list[str] = (),
+                      render_mode: str | None = None):
+    """A two-player scene (``conf/scene/<scene>.yaml``) as a PettingZoo ``ParallelEnv``
+    (:class:`~fluidrl.scenes.multi.FluidParallelEnv`, one simulation)."""
+    from fluidrl.scenes.multi import FluidParallelEnv
+
+    return FluidParallelEnv(make_scene(scene, overrides, 1), render_mode=render_mode)

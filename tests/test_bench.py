@@ -74,3 +74,19 @@ def test_bench_liquid_reports_dam_break_rows_throughput_volume_books_and_a_recor
     verify = subprocess.run([installed_executable("rerun"), "rrd", "verify", str(tmp_path / "liquid_ball.rrd")],
                             check=False, capture_output=True, text=True, timeout=120)
     assert verify.returncode == 0 and "1 file verified" in (verify.stdout + verify.stderr), verify.stdout + verify.stderr
+
+
+def test_bench_scenes_reports_vector_env_throughput_and_the_evaluation_table(tmp_path):
+    """The scenes case in full mode on two short episodes: vector-env env-steps/s against the
+    single env, and the random and scripted controllers' metrics with intervals."""
+    cmd = [installed_executable("fluidrl"), "bench", "bench.cases=[scenes]", "bench.scenes=[balance_smoke_ball]",
+           "bench.mode=full", "bench.windows=1", "bench.window_steps=3", "bench.warmup_steps=2", "bench.batch=2",
+           "bench.scene_episodes=2", f"hydra.run.dir={tmp_path}"]
+    proc = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=900, env={**os.environ, "COLUMNS": "200"})
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    row = json.loads((tmp_path / "bench.json").read_text())["cases"]["scenes"]["balance_smoke_ball"]
+    assert row["vector_env_steps_per_s"] > 0 and row["single_env_steps_per_s"] > 0 and row["batch"] == 2
+    for ctrl in ("random", "scripted"):
+        mean, lo, hi = row[ctrl]["distance"]
+        assert lo <= mean <= hi
+    assert "scenes: task metric" in proc.stdout

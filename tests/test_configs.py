@@ -23,8 +23,13 @@ from fluidrl.bench.config import BenchConfig
 from fluidrl.solver.config import ConfigError, SolverConfig
 from fluidrl.solver.spec import BodySpec
 
-PRIMARY_CONFIGS: dict[str, Callable[[DictConfig], object]] = {"bench": app.bench_job}
+PRIMARY_CONFIGS: dict[str, Callable[[DictConfig], object]] = {"bench": app.bench_job, "play": app.play_job}
 """Each primary config in conf/ and the app function that builds its job's typed objects."""
+
+SCENE_SET_GROUPS = {"play": ("solver", "reward")}
+"""Groups a scene chooses itself (a liquid scene sets solver=liquid, each scene its reward): in
+those primary configs only the scene's choice is composed, other combinations are refused by
+design (test_scenes checks the refusal)."""
 
 CONF = files(app.CONFIG_MODULE)
 
@@ -44,7 +49,8 @@ def _groups_used(name: str) -> list[str]:
 
 
 def _cases() -> list[tuple[str, str, str]]:
-    return [(name, group, option) for name in PRIMARY_CONFIGS for group in _groups_used(name) for option in _group_options(group)]
+    return [(name, group, option) for name in PRIMARY_CONFIGS for group in _groups_used(name)
+            if group not in SCENE_SET_GROUPS.get(name, ()) for option in _group_options(group)]
 
 
 def test_primary_configs_are_the_yaml_files_at_the_top_of_conf() -> None:
@@ -56,7 +62,8 @@ def test_every_group_option_is_composed_by_some_primary_config() -> None:
     """No YAML file in a group goes untested: each belongs to a group a primary config uses."""
     groups = {g.split("@")[0] for name in PRIMARY_CONFIGS for g in _groups_used(name)}
     for folder in CONF.iterdir():
-        if folder.is_dir() and folder.name not in ("hydra", "__pycache__"):
+        # scene_base/ holds what scene variants share; each conf/scene/ file includes one
+        if folder.is_dir() and folder.name not in ("hydra", "__pycache__", "scene_base"):
             yamls = [p.name for p in folder.iterdir() if p.name.endswith(".yaml")]
             assert not yamls or folder.name in groups, f"conf/{folder.name}/ holds {yamls} but no primary config uses it"
 

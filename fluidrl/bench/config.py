@@ -14,7 +14,9 @@ from fluidrl.solver.config import _check
 from fluidrl.solver.spec import BodySpec
 
 BENCH_MODES = ("quick", "full")
-BENCH_CASES = ("taylor_green", "cavity_re100", "cavity_re400", "smoke_jet", "smoke_body", "liquid")
+BENCH_CASES = ("taylor_green", "cavity_re100", "cavity_re400", "smoke_jet", "smoke_body", "liquid", "scenes")
+SCENES = ("balance_smoke_ball", "balance_smoke_cross", "balance_liquid_ball", "balance_liquid_cross", "ballgame_winwin",
+          "ballgame_zerosum", "music")
 
 
 @dataclass
@@ -37,6 +39,10 @@ class BenchConfig:
     """Write a Rerun recording (.rrd) of the smoke jet scene into the output directory."""
     plot: bool = True
     """Write the run time against error plot (PNG) into the output directory."""
+    scenes: list[str] = field(default_factory=lambda: list(SCENES))
+    """conf/scene/ names of the ``scenes`` case."""
+    scene_episodes: int = 20
+    """Seeded episodes per controller in the scenes case's evaluation (full mode)."""
     ball: BodySpec = field(default_factory=lambda: BodySpec(shape="ball"))
     """The ball of the coupled case (conf/body/ball.yaml)."""
     cross: BodySpec = field(default_factory=lambda: BodySpec(shape="cross"))
@@ -52,6 +58,9 @@ class BenchConfig:
         _check(1 <= self.windows <= 1000, "bench.windows", "in [1, 1000]", self.windows)
         _check(self.window_steps >= 1, "bench.window_steps", ">= 1", self.window_steps)
         _check(1 <= self.batch <= 4096, "bench.batch", "in [1, 4096]", self.batch)
+        for k, name in enumerate(self.scenes):
+            _check(name in SCENES, f"bench.scenes[{k}]", f"one of {SCENES}", name)
+        _check(1 <= self.scene_episodes <= 256, "bench.scene_episodes", "in [1, 256]", self.scene_episodes)
         if isinstance(self.ball, dict):
             self.ball = BodySpec(**self.ball)
         if isinstance(self.cross, dict):

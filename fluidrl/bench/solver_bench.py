@@ -76,8 +76,13 @@ def _pareto(points: list[tuple[float, float]]) -> list[bool]:
     return out
 
 
-def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path) -> dict:
-    """Run the benchmark; returns the results written to ``bench.json``."""
+def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path, scenes: dict | None = None) -> dict:
+    """Run the benchmark; returns the results written to ``bench.json``.
+
+    Args:
+        scenes: for the ``scenes`` case, name -> typed (scene, reward, solver) configs (each scene
+            has its own solver preset; ``solver`` is the validation cases').
+    """
     output_dir = Path(output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     full = bench.mode == "full"
@@ -87,6 +92,11 @@ def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path) -> dict:
     t_start = time.perf_counter()
     for case in bench.cases:
         print(f"[bench] {case} ...", flush=True)
+        if case == "scenes":
+            from fluidrl.bench.scene_bench import case_scenes
+
+            results["cases"][case] = case_scenes(bench, scenes or {}, full)
+            continue
         results["cases"][case] = CASES[case](bench, solver, output_dir, full)
     try:
         results["machine"]["threading_layer"] = numba.threading_layer()
@@ -429,6 +439,11 @@ def _print_table(results: dict) -> None:
 
     console = Console(width=160)
     for case, res in results["cases"].items():
+        if case == "scenes":
+            from fluidrl.bench.scene_bench import scene_table
+
+            console.print(scene_table(res))
+            continue
         table = Table(title=f"{case}: {res['metric']}")
         for col in ("config", "error", "order", "time (s/sim s)", "steps/s", "PCG it", "max |div|", "pareto"):
             table.add_column(col)
@@ -486,6 +501,9 @@ def _plot(results: dict, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    results = {**results, "cases": {k: v for k, v in results["cases"].items() if k != "scenes"}}
+    if not results["cases"]:
+        return
     n = len(results["cases"])
     fig, axes = plt.subplots(1, n, figsize=(5 * n, 4), squeeze=False)
     for ax, (case, res) in zip(axes[0], results["cases"].items()):

@@ -244,3 +244,28 @@ def _log_liquid(log: RerunLogger, sim, b: int, image: str) -> None:
     log.scalar("liquid/level_set_drift", float(st[lk.LS_CORRECTION]))
     if sim.flow.body is not None:
         log.scalar("liquid/push_only_pinned_cells", float(st[lk.LS_PINNED]))
+
+
+def log_scene_frame(log: RerunLogger, scene, result, member: int = 0) -> None:
+    """One frame of a scene: the solver frame, static solids, the scene's markers (targets, the
+    pad to hit), each reward term per player (``reward/<player>/<term>``) and the step's events."""
+    sim = scene.sim
+    log_solver_frame(log, sim, member)
+    dx, ny = sim.dx, sim.ny
+
+    def pix(xy):
+        xy = np.atleast_2d(np.asarray(xy, float))
+        return np.stack([xy[:, 0] / dx, ny - xy[:, 1] / dx], axis=-1)
+
+    boxes = [np.array([[o.x0, o.y0], [o.x1, o.y0], [o.x1, o.y1], [o.x0, o.y1], [o.x0, o.y0]])
+             for o in sim.flow.obstacles if hasattr(o, "x0")]
+    if boxes:
+        log.lines("fluid/speed/obstacles", [pix(bx) for bx in boxes], colors=[170, 170, 170])
+    for name, pts in scene.markers(member).items():
+        log.points(f"fluid/speed/markers/{name}", pix(pts), radii=2.0, colors=[255, 220, 40])
+    for term, values in result.terms.items():
+        for k, player in enumerate(scene.agent_names):
+            log.scalar(f"reward/{player}/{term}", float(values[member, k]))
+    for name, values in result.events.items():
+        if values[member]:
+            log.scalar(f"events/{name}", 1.0)

@@ -83,6 +83,48 @@ class BatchSolver:
         self._allocate_body()
         self._allocate_liquid()
         self._fill_ghosts()
+        self._snapshot = self._batched_state(0)
+
+    # arrays whose first axis is not the batch (static geometry, parameters), never reset
+    _STATIC = frozenset({"kinds", "_tang_base", "_tmask_base", "_jet_side", "_jet_radius", "_jet_speed", "_jet_model",
+                         "_jet_depth", "_jet_tau", "_jet_emit", "_zero_u", "_zero_v", "_zero_tang", "_lnx", "_lny",
+                         "_obs_kind", "_obs_geo", "_mirror", "_body_param", "_wxs", "_wys", "_lq", "_area_static",
+                         "_drains", "_snapshot"})
+
+    def _batched_state(self, b: int) -> dict[str, np.ndarray]:
+        """Copies of member b's slice of every per-simulation array (fields, scratch, body, jets, books)."""
+        return {name: arr[b].copy() for name, arr in vars(self).items()
+                if isinstance(arr, np.ndarray) and name not in self._STATIC and arr.ndim >= 1
+                and arr.shape[0] == self.batch}
+
+    def reset_members(self, members, body_state: np.ndarray | None = None) -> None:
+        """Put simulations back to the state they had at construction (fluid at rest, the initial
+        pool, zeroed books), each with its own initial body state.
+
+        The other members are untouched, so a vector environment can restart finished episodes
+        while the rest run on. ``step_count`` and ``time`` belong to the batch and keep counting.
+
+        Args:
+            members: indices (or a boolean mask of length B) of the simulations to reset.
+            body_state: (len(members), 6) centre x, y (m), angle (rad), velocity x, y (m/s) and
+                angular velocity (rad/s) to start from; None keeps the constructed state.
+        """
+        idx = np.arange(self.batch)[members] if np.asarray(members).dtype == bool else np.asarray(members, dtype=np.int64)
+        idx = np.atleast_1d(idx)
+        for name, init in self._snapshot.items():
+            getattr(self, name)[idx] = init
+        if body_state is not None:
+            if self.flow.body is None:
+                raise ValueError("body_state given, but this flow has no body")
+            self.body_state[idx] = np.asarray(body_state, dtype=np.float64).reshape(len(idx), 6)
+        if self.flow.body is not None and body_state is not None:
+            self._rasterise_body(idx)
+            if self.liquid:
+                for b in idx:
+                    self._start_liquid_books(int(b))
+        for b in idx:
+            bk.fill_velocity_ghosts(self._u[b], self._v[b], self._us_u[b], self._us_v[b], self.kinds, self._tang[b],
+                                    self._tmask[b], self.nx, self.ny)
 
     # ------------------------------------------------------------------------------------------
     # set-up
@@ -341,10 +383,10 @@ class BatchSolver:
         else:
             self._rasterise_body()
 
-    def _rasterise_body(self) -> None:
+    def _rasterise_body(self, members=None) -> None:
         """Fractions, weights, masses and the J list at the current body state (each step does
         this itself; here so that weights, masses and energies are right before the first step)."""
-        for b in range(self.batch):
+        for b in range(self.batch) if members is None else members:
             nj, n_act = rk.prepare_body(self.body_state[b], self._body_param, self._sx[b], self._sy[b], self._wx[b],
                                         self._wy[b], self._wxs, self._wys, self._us_u[b], self._us_v[b], self._bbox[b],
                                         self.body_mass[b], self._body_minv[b], self._dinv[b], self._lvl_wx[b],
@@ -402,13 +444,19 @@ class BatchSolver:
             phi = np.minimum(phi, signed_distance(liquid.blocks, x, y, self.config.width, self.config.height))
         self._c[:, 1:ny + 1, 1:nx + 1] = np.clip(phi, -lc.band, lc.band)
         for b in range(B):
-            lk.open_area(self._area_static, self._sx[b], self._sy[b], self._area[b], self.flow.body is not None, nx, ny)
             bk.fill_scalar_ghosts(self._c[b], self.kinds, nx, ny)
-            vol, _ = lk.liquid_volume(self._c[b], self._area[b], dx, nx, ny)
-            self.liquid_stats[b, lk.LS_VOLUME] = vol
-            self.liquid_stats[b, lk.LS_TARGET] = vol
-            lk.classify(self._c[b], self._wx[b], self._wy[b], self._ox[b], self._oy[b], self._gx[b], self._gy[b],
-                        self._dinv[b], self._q[b], lc.theta_min, nx, ny)
+            self._start_liquid_books(b)
+
+    def _start_liquid_books(self, b: int) -> None:
+        """Open area, volume books and ghost-fluid operator of member b at its body's position."""
+        nx, ny = self.nx, self.ny
+        lk.open_area(self._area_static, self._sx[b], self._sy[b], self._area[b], self.flow.body is not None, nx, ny)
+        vol, _ = lk.liquid_volume(self._c[b], self._area[b], self.dx, nx, ny)
+        self.liquid_stats[b, :] = 0.0
+        self.liquid_stats[b, lk.LS_VOLUME] = vol
+        self.liquid_stats[b, lk.LS_TARGET] = vol
+        lk.classify(self._c[b], self._wx[b], self._wy[b], self._ox[b], self._oy[b], self._gx[b], self._gy[b],
+                    self._dinv[b], self._q[b], self.config.liquid.theta_min, nx, ny)
 
     def _liquid_args(self) -> tuple:
         return (self.liquid, self._src, self._area_static, self._area, self._ox, self._oy, self._gx, self._gy,

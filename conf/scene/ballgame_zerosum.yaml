@@ -1,0 +1,44 @@
+# @package _global_
+# The competitive ball game (paper Section 5.2, Eq. 7, Fig. 8b, Table 3). Keys equal the fields of
+# fluidrl.scenes.ballgame.ZeroSumConfig. Values marked "not in the paper" are ours, with the reason.
+# The fluid: smoke by default (see `fluid`); water with `scene.fluid=liquid solver=liquid`.
+defaults:
+  - /zerosum_scene_schema@scene
+  - /body@scene.body: ball          # d_r / d_f = 1.5 (Table 2)
+  - override /reward: zerosum
+  - _self_
+
+scene:
+  kind: zerosum
+  name: ballgame_zerosum
+  fluid: smoke                # not in the paper (its figures show water): smoke is twice as fast to step and the scripted players hold the ball longer in it (liquid: scene.fluid=liquid solver=liquid)
+  steps: 500                  # N (Table 2)
+  board_height: 2.0           # HB = 2W/5 (Table 3)
+  board_thickness: 0.1        # m; not in the paper: about 3 cells, so the solver resolves the board
+  serve_both_sides: true      # not in the paper: each player serves half of the episodes (init_box is the left half's)
+  body:
+    mirror_sides: [top]       # the ceiling mirrors the ball's vertical velocity (Section 5.2)
+  jets:
+    - side: left              # x^1_jet = 0 (Table 3)
+      track: [0.0, 3.0]       # [a_jet, b_jet] = [0, H] (Table 3)
+      start: 1.5
+      tilt_max: 60.0          # beta_max, degrees (Table 2)
+      radius: 0.12            # r_jet, m (Table 2)
+      speed: 11.0             # m/s; not in the paper: the slowest jet that holds the ball near 1.5 m (the balance scenes); 16-20 m/s lift it above the board but still do not lob it over
+      accel_max: 20.0         # m/s^2 at action 1; not in the paper: as the balance scene
+      tilt_accel_max: 1200.0  # degrees/s^2 at action 1; not in the paper: as the balance scene
+    - side: right             # x^2_jet = W (Table 3)
+      track: [0.0, 3.0]
+      start: 1.5
+      tilt_max: 60.0
+      radius: 0.12
+      speed: 11.0
+      accel_max: 20.0
+      tilt_accel_max: 1200.0
+  init_box: [0.8, 1.7, 2.2, 2.6]  # m; not in the paper: a serve, dropped at rest above one half between the board top (2 m) and the ceiling
+  init_speed: 0.0
+  jet_jitter: 0.3             # m; not in the paper: the jets do not all start at one height
+  liquid_depth: 0.2           # m, liquid only; not in the paper: a shallow pool the ball sinks through to the floor
+  drains:                     # liquid only; not in the paper: floor drains at the walls keep the tank from filling
+    - {x0: 0.0, y0: 0.0, x1: 0.4, y1: 0.07, name: drain_left}
+    - {x0: 4.6, y0: 0.0, x1: 5.0, y1: 0.07, name: drain_right}

@@ -1,0 +1,56 @@
+# @package _global_
+# Music ball player (paper Section 5.3, Fig. 9, Eq. 8; Table 4, and Table 2 for what Table 4
+# omits). Keys of `scene` equal the fields of fluidrl.scenes.music.MusicConfig. Values marked
+# "not in the paper" are ours, with the reason.
+defaults:
+  - /music_scene_schema@scene
+  - /body@scene.body: ball
+  - override /reward: music
+  - override /solver: liquid
+  - _self_
+
+scene:
+  kind: music
+  name: music
+  fluid: liquid               # "liquid jet" (Section 5.3)
+  left: periodic              # periodic in x: the domain is the side of a cylinder (Section 5.3, Fig. 9b)
+  right: periodic
+  steps: 500                  # N (Table 4)
+  t_ac: 1.0                   # accepted time window, s (Table 4)
+  body:
+    density_ratio: 1.2        # d_r / d_f (Table 4)
+  notes: 3                    # K notes per sheet; not in the paper: one note every ~3 s (the scripted planner needs
+                              # ~2-3 s to carry the ball across up to 4.3 m between pads); 3 windows fit in 10 s
+  first_time: [1.5, 2.0]      # t*_1 ~ U[lo, hi], s; not in the paper: time to catch the ball and carry it under the first pad
+  spacing: [3.0, 3.3]         # t*_{k+1} - t*_k ~ U[lo, hi], s; not in the paper: >= 2 t_ac so windows do not overlap,
+                              # long enough to carry the ball between far pads (with 2.0-2.3 s the scripted planner
+                              # missed most notes for lack of time), and the last window (<= 8.6 + 1 s) closes within 10 s
+  fixed_sheet: false          # common random numbers (the paper fixes the sheet after the first iteration): the
+                              # trainer sets true; false here so that seeded evaluations play different sheets
+  sheet_seed: 0               # seed of the fixed sheet
+  pad_y: [2.2, 2.5]           # [bottom, top] of the pads, m; not in the paper: boxes hanging 0.5 m below the 3 m ceiling
+                              # (0.3 m = ~10 cells thick), so a throw from the carry height (~1.2 m) reaches them with
+                              # margin (the jet tops out at ~2.65 m ball centre; under pads at 2.8 m hits were rare)
+  pad_gap: 0.1                # m between pads; not in the paper: narrower than the ball (0.5 m), so the pads are a ceiling
+  liquid_depth: 0.3           # initial pool, m; not in the paper: as in the liquid balance scenes
+  drains:                     # not in the paper: one floor drain (periodic x: the bench's liquid_jet_flow), so the
+    - {x0: 0.0, y0: 0.0, x1: 0.6, y1: 0.07, name: drain}  # jet cannot fill the tank in 10 s
+  jets:
+    - side: bottom
+      track: [0.0, 5.0]       # [a_jet, b_jet] = [0, W] (Table 2), clamped as F_1 is; the spout wraps across the seam
+      start: 2.5
+      tilt_max: 60.0          # beta_max, degrees (Table 2)
+      radius: 0.12            # r_jet, m (Table 2)
+      speed: 18.0             # m/s; not in the paper: the slowest that lifts the ball (ratio 1.2) from ~1.2 m to the
+                              # pads under the 3 m ceiling (measured: 15 m/s tops out at 2.54 m, 18 m/s reaches 2.65 m)
+      accel_max: 80.0         # m/s^2 at action 1; not in the paper: the jet pushes the ball away from its axis
+                              # (~13 m/s per m of offset per bounce), so steering needs the spout placed to ~1 cm
+                              # while the ball moves at 1-2 m/s; at 20 m/s^2 the spout lagged and the ball drifted
+      tilt_accel_max: 1200.0  # degrees/s^2 at action 1; not in the paper: as in the balance scenes
+  init_box: [2.0, 3.0, 1.2, 1.6]  # not in the paper: the ball starts in the air above the jet (on the floor it would
+                                  # start fallen: a jet under it cannot lift it)
+  jet_jitter: 0.3             # m; not in the paper: the jet starts near, not exactly under, the ball
+
+solver:
+  liquid:
+    extrapolation_layers: 13  # >= jet speed dt / dx + 1 = 18 * 0.02 * 32 + 1 = 12.5

@@ -1,0 +1,138 @@
+"""``fluidrl play``: seeded episodes of a scene under a controller, as fast as the solver goes or
+paced in real time; prints each episode's task metrics, their means with 95 % intervals and the
+frames per second; writes a Rerun recording of episode 0 (fields, body, jets, markers, each reward
+term) and, with ``video=true``, an MP4 of it.
+
+Every player of a ball game is driven by the same controller, each in its own (mirrored) frame.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from fluidrl.solver.config import ConfigError, _check
+
+CONTROLLERS = ("random", "scripted", "idle")
+
+
+@dataclass
+class PlayConfig:
+    controller: str = "scripted"
+    """random | scripted | idle | a run directory holding a trained policy (``policy.pt``)."""
+    episodes: int = 4
+    seed: int = 0
+    record: bool = True
+    record_every: int = 2
+    video: bool = False
+    video_fps: int = 25
+    realtime: bool = False
+
+    def validate(self) -> None:
+        if self.controller not in CONTROLLERS:
+            path = Path(self.controller)
+            if not (path / "policy.pt").is_file():
+                raise ConfigError(f"controller must be one of {CONTROLLERS} or a run directory with a trained "
+                                  f"policy.pt, got {self.controller!r} (training is the TRPO issue's; no such file)")
+        _check(1 <= self.episodes <= 256, "episodes", "in [1, 256]", self.episodes)
+        _check(self.record_every >= 1, "record_every", ">= 1", self.record_every)
+        _check(1 <= self.video_fps <= 120, "video_fps", "in [1, 120]", self.video_fps)
+
+
+def make_controller(name: str, scene, seed: int):
+    from fluidrl.scenes.env import idle_controller, random_controller
+    from fluidrl.scenes.scripted import scripted_controller
+
+    if name == "random":
+        return random_controller(seed)
+    if name == "scripted":
+        return scripted_controller(scene)
+    if name == "idle":
+        return idle_controller
+    raise ConfigError(f"controller {name!r}: loading a trained policy arrives with the TRPO issue")
+
+
+def run(play: PlayConfig, scene, reward, solver, output_dir: Path) -> dict:
+    """Play ``play.episodes`` episodes and write ``play.json``, ``play.rrd`` (and ``play.mp4``)."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from fluidrl.log.rerun_log import RerunLogger, log_scene_frame
+    from fluidrl.scenes import build_scene
+    from fluidrl.scenes.evaluate import evaluate
+
+    console = Console()
+    output_dir.mkdir(parents=True, exist_ok=True)
+    sc = build_scene(scene, reward, solver, batch=play.episodes)
+    controller = make_controller(play.controller, sc, play.seed)
+    log = RerunLogger(output_dir / "play.rrd", recording_id=f"play-{scene.name}") if play.record else None
+    frames: list[np.ndarray] = []
+    video_every = max(1, round(1.0 / (solver.dt * play.video_fps)))
+    t_start = time.perf_counter()
+
+    def on_step(s, res):
+        i = int(s.step_index[0])
+        if play.realtime:
+            wait = t_start + s.sim.step_count * solver.dt - time.perf_counter()
+            if wait > 0:
+                time.sleep(wait)
+        if log is not None and i % play.record_every == 0 and not ended0[0]:
+            log.set_step(i, i * solver.dt)
+            log_scene_frame(log, s, res, 0)
+        if play.video and i % video_every == 0 and not ended0[0]:
+            from fluidrl.scenes.render import frame
+
+            frames.append(frame(s, 0))
+        if res.terminated[0] or res.truncated[0]:
+            ended0[0] = True
+
+    ended0 = [False]
+    try:
+        result = evaluate(sc, [controller] * sc.n_agents, seed=play.seed, on_step=on_step)
+    finally:
+        if log is not None:
+            log.close()
+    table = Table(title=f"{scene.name}: {play.controller} controller, {play.episodes} episodes from seed {play.seed}")
+    keys = list(result.summary)
+    table.add_column("episode")
+    for k in keys:
+        table.add_column(k, justify="right")
+    for n, ep in enumerate(result.episodes):
+        table.add_row(str(play.seed + n), *(f"{ep.get(k, float('nan')):.3g}" for k in keys))
+    table.add_row("mean [95 %]", *(f"{m:.3g} [{lo:.3g}, {hi:.3g}]" for m, lo, hi in result.summary.values()))
+    console.print(table)
+    console.print(f"{result.env_steps_per_s:.0f} env-steps/s ({play.episodes} simulations in one batch, "
+                  f"{result.env_steps_per_s / play.episodes:.1f} frames/s each; real time is {1 / solver.dt:.0f})")
+    out = {"scene": scene.name, "controller": play.controller, "episodes": result.episodes,
+           "summary": {k: list(v) for k, v in result.summary.items()}, "env_steps_per_s": result.env_steps_per_s,
+           "play": asdict(play)}
+    if play.video and frames:
+        out["video"] = str(write_mp4(output_dir / "play.mp4", frames, play.video_fps))
+        console.print(f"video: {out['video']} ({len(frames)} frames)")
+    _write_json(output_dir / "play.json", out)
+    if log is not None:
+        console.print(f"recording: {output_dir / 'play.rrd'}  (rerun {output_dir / 'play.rrd'})")
+    return out
+
+
+def write_mp4(path: Path, frames: list[np.ndarray], fps: int) -> Path:
+    """H.264 MP4 through imageio's ffmpeg plugin, written to a temporary name and renamed."""
+    import imageio.v2 as imageio
+
+    tmp = path.with_name(path.stem + ".tmp.mp4")
+    with imageio.get_writer(tmp, fps=fps, codec="libx264", quality=7, macro_block_size=8) as writer:
+        for f in frames:
+            writer.append_data(f)
+    os.replace(tmp, path)
+    return path
+
+
+def _write_json(path: Path, data: dict) -> None:
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(data, indent=2))
+    os.replace(tmp, path)

@@ -1,0 +1,332 @@
+"""What every scene shares: the config schema, batched episodes over one BatchSolver, the jets'
+kinematics, contact events, observations (with the mirrored view of a second player), task
+metrics and the evaluation protocol.
+
+A :class:`Scene` steps B simulations of one task together. Data flows one way: the typed scene
+and reward configs build the :class:`~fluidrl.solver.spec.FlowSpec`, the solver steps it, and the
+scene reads its state back into observations, reward terms, events and metrics. Subclasses (one
+file per task) add the geometry, the reward, the termination rules and the metrics.
+
+Frames and units: world metres, x right, y up, angles radians counter-clockwise (configs give
+degrees). Actions are per jet, (B, J, 3) in [-1, 1]: track acceleration, tilt acceleration and
+on/off (see ``fluidrl.scenes.jets``); a player's action is in its own (possibly mirrored) frame.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fluidrl.scenes.jets import JetLimits, JetTrack, advance_jets
+from fluidrl.solver import BatchSolver, SolverConfig
+from fluidrl.solver.config import ConfigError, _check
+from fluidrl.solver.spec import SIDES, BodySpec, Boundary, Box, FlowSpec, LiquidSpec
+
+FLUIDS = ("smoke", "liquid")
+OBSERVATIONS = ("field", "low_dim")
+
+
+@dataclass
+class SceneConfig:
+    """Fields every scene has; ``conf/scene/*.yaml`` set them (task fields are in the subclasses)."""
+
+    kind: str = "balance"
+    """balance | winwin | zerosum | music: which scene class reads this config."""
+    name: str = "scene"
+    """Names the scene in logs, dumps and error messages."""
+    fluid: str = "smoke"
+    """smoke (the domain is full of one fluid) or liquid (a free surface under air)."""
+    body: BodySpec = field(default_factory=BodySpec)
+    jets: list[JetTrack] = field(default_factory=lambda: [JetTrack()])
+    steps: int = 500
+    """N, steps per trajectory (paper Table 2: 500); an episode is truncated after it."""
+    left: str = "wall"
+    right: str = "wall"
+    bottom: str = "wall"
+    top: str = "wall"
+    """Kinds of the domain sides: wall | open | periodic."""
+    liquid_depth: float = 0.3
+    """Liquid only: initial pool depth, m."""
+    drains: list[Box] = field(default_factory=list)
+    """Liquid only: regions emptied every step, so the jets cannot fill the tank."""
+    init_box: list[float] = field(default_factory=lambda: [2.5, 2.5, 1.5, 1.5])
+    """[x0, x1, y0, y1]: the body's initial centre is uniform in this box, m."""
+    init_speed: float = 0.0
+    """The body's initial speed is uniform in [0, init_speed] m/s, in a uniform direction."""
+    init_angle: float = 0.0
+    """The body's initial angle is uniform in [-init_angle, init_angle] degrees."""
+    jet_jitter: float = 0.0
+    """Each jet starts uniform in start +- jet_jitter m (clamped to its track)."""
+    observation: str = "field"
+    """field: the velocity field and the features (Section 4.1); low_dim: the features alone."""
+
+    def validate(self, width: float, height: float) -> None:
+        _check(self.fluid in FLUIDS, "scene.fluid", f"one of {FLUIDS}", self.fluid)
+        _check(self.observation in OBSERVATIONS, "scene.observation", f"one of {OBSERVATIONS}", self.observation)
+        _check(self.steps >= 1, "scene.steps", ">= 1", self.steps)
+        _check(len(self.jets) >= 1, "scene.jets", "at least one jet", len(self.jets))
+        for k, jet in enumerate(self.jets):
+            jet.validate(f"scene.jets[{k}]", width if jet.side in ("bottom", "top") else height)
+        b = self.init_box
+        rb = self.body.bounding_radius
+        _check(len(b) == 4 and b[0] <= b[1] and b[2] <= b[3], "scene.init_box", "[x0, x1, y0, y1] with x0 <= x1, y0 <= y1", b)
+        _check(rb <= b[0] and b[1] <= width - rb and rb <= b[2] and b[3] <= height - rb, "scene.init_box",
+               f"inside the domain by the body's bounding radius {rb:.3g} m", b)
+        _check(self.init_speed >= 0.0, "scene.init_speed", ">= 0 m/s", self.init_speed)
+        _check(0.0 <= self.init_angle <= 180.0, "scene.init_angle", "in [0, 180] degrees", self.init_angle)
+        _check(self.jet_jitter >= 0.0, "scene.jet_jitter", ">= 0 m", self.jet_jitter)
+        if self.fluid == "liquid":
+            _check(0.0 < self.liquid_depth < height, "scene.liquid_depth", f"in (0, {height:g}) m", self.liquid_depth)
+
+
+@dataclass
+class StepResult:
+    """One step of B simulations."""
+
+    terms: dict[str, np.ndarray]
+    """Reward terms, each (B, n_agents)."""
+    reward: np.ndarray
+    """(B, n_agents): the sum of the terms."""
+    terminated: np.ndarray
+    """(B,) the task ended (a fall, a point lost, the sheet played): no bootstrapping past it."""
+    truncated: np.ndarray
+    """(B,) the episode reached N steps without terminating: bootstrap from the last state."""
+    events: dict[str, np.ndarray]
+    """(B,) per event name: 1 on the step it happened (contact onsets, crossings, notes)."""
+
+
+class Scene:
+    """B episodes of one task on one batched solver.
+
+    Args:
+        config: the scene (a subclass of :class:`SceneConfig` matching the scene class).
+        reward: the reward weights (``fluidrl.scenes.rewards``).
+        solver: grid and numerics (a liquid scene needs ``conf/solver/liquid.yaml``).
+        batch: B.
+
+    Per-member state (arrays over B): ``jet_state`` (B, J, 4), ``jet_on`` (B, J), ``step_index``
+    (B,), the episode's metric accumulators; the solver holds the fluid and the body.
+    """
+
+    n_agents = 1
+    agent_names = ("player",)
+    reward_kind = "balance"
+
+    def __init__(self, config: SceneConfig, reward, solver: SolverConfig, batch: int = 1):
+        config.validate(solver.width, solver.height)
+        _check(reward.kind == self.reward_kind, "reward.kind", f"{self.reward_kind!r} for scene kind {config.kind!r}",
+               reward.kind)
+        reward.validate()
+        if (config.fluid == "liquid") != (solver.buoyancy == "hydrostatic" and solver.pressure.method == "mic0pcg"):
+            raise ConfigError(f"scene.fluid={config.fluid} needs solver={'liquid' if config.fluid == 'liquid' else 'default'}"
+                              " (conf/solver/<that>.yaml)")
+        self.config, self.reward_weights, self.solver_config = config, reward, solver
+        self.batch = batch
+        self.width, self.height, self.dt = solver.width, solver.height, solver.dt
+        self.flow = self.flow_spec()
+        self.sim = BatchSolver(solver, self.flow, batch)
+        self.limits = JetLimits.of(config.jets)
+        J = len(config.jets)
+        self.jet_state = np.zeros((batch, J, 4))
+        self.jet_on = np.zeros((batch, J))
+        self.step_index = np.zeros(batch, dtype=np.int64)
+        self.rngs = [np.random.default_rng(k) for k in range(batch)]
+        self._touched = np.zeros_like(self.sim.contact_touched)
+        self.targets = self.flow.contact_targets
+        self.done = np.zeros(batch, dtype=bool)
+        self.last_terms: dict[str, np.ndarray] = {}
+        self.episode_return = np.zeros((batch, self.n_agents))
+
+    # ------------------------------------------------------------------------------------------
+    # geometry: subclasses add obstacles and task state
+    # ------------------------------------------------------------------------------------------
+    def flow_spec(self) -> FlowSpec:
+        """Boundaries, jets, body, liquid and the obstacles of :meth:`obstacles`."""
+        c = self.config
+        sides = {s: Boundary(kind=getattr(c, s)) for s in SIDES}
+        liquid = LiquidSpec(depth=c.liquid_depth, drains=list(c.drains)) if c.fluid == "liquid" else None
+        return FlowSpec(**sides, obstacles=self.obstacles(), jets=[j.spec() for j in c.jets],
+                        body=dataclasses.replace(c.body), liquid=liquid, name=c.name)
+
+    def obstacles(self) -> list:
+        return []
+
+    # ------------------------------------------------------------------------------------------
+    # episodes
+    # ------------------------------------------------------------------------------------------
+    def reset(self, members=None, seeds=None) -> None:
+        """Start new episodes in ``members`` (default all), each from its own seed.
+
+        Args:
+            members: indices into the batch.
+            seeds: one int (or None: continue that member's generator) per member.
+        """
+        idx = np.arange(self.batch) if members is None else np.atleast_1d(np.asarray(members, dtype=np.int64))
+        seeds = [None] * len(idx) if seeds is None else list(seeds)
+        c = self.config
+        body = np.zeros((len(idx), 6))
+        for n, b in enumerate(idx):
+            if seeds[n] is not None:
+                self.rngs[b] = np.random.default_rng(seeds[n])
+            rng = self.rngs[b]
+            x0, x1, y0, y1 = c.init_box
+            body[n, 0], body[n, 1] = rng.uniform(x0, x1), rng.uniform(y0, y1)
+            body[n, 2] = np.radians(rng.uniform(-c.init_angle, c.init_angle))
+            speed, heading = rng.uniform(0.0, c.init_speed), rng.uniform(0.0, 2.0 * np.pi)
+            body[n, 3:5] = speed * np.cos(heading), speed * np.sin(heading)
+            for k, jet in enumerate(c.jets):
+                s = jet.start + rng.uniform(-c.jet_jitter, c.jet_jitter)
+                self.jet_state[b, k] = (np.clip(s, *jet.track), 0.0, 0.0, 0.0)
+        self.jet_on[idx] = 0.0
+        self.sim.reset_members(idx, body_state=body)
+        self._write_jets()
+        self.step_index[idx] = 0
+        self._touched[idx] = 0.0
+        self.done[idx] = False
+        self.episode_return[idx] = 0.0
+        self.reset_task(idx)
+
+    def reset_task(self, idx: np.ndarray) -> None:
+        """Task state and metric accumulators of new episodes (after the body is placed)."""
+
+    def _write_jets(self) -> None:
+        self.sim.jet_position[:] = self.jet_state[..., 0]
+        self.sim.jet_tilt[:] = self.jet_state[..., 2]
+        self.sim.jet_on[:] = self.jet_on
+
+    def step(self, action: np.ndarray) -> StepResult:
+        """Advance every member one step with per-jet world-frame actions (B, J, 3)."""
+        action = np.asarray(action, dtype=np.float64).reshape(self.jet_state.shape[0], -1, 3)
+        self.jet_state, self.jet_on = advance_jets(self.jet_state, action, self.limits, self.dt)
+        self._write_jets()
+        self.sim.step()
+        self.step_index += 1
+        touched = self.sim.contact_touched
+        onset = (touched > 0.0) & ~(self._touched > 0.0)
+        self._touched = touched.copy()
+        events = {f"touch_{name}": onset[:, k].astype(np.float64) for k, name in enumerate(self.targets)}
+        terms, terminated = self.task_step(events)
+        terms = {k: np.broadcast_to(v.reshape(self.batch, -1), (self.batch, self.n_agents)).astype(np.float64)
+                 for k, v in terms.items()}
+        reward = sum(terms.values())
+        truncated = (self.step_index >= self.config.steps) & ~terminated
+        self.episode_return += reward
+        self.done = terminated | truncated
+        self.last_terms = terms
+        return StepResult(terms, reward, terminated, truncated, events)
+
+    def task_step(self, events: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        """Reward terms ((B,) or (B, n_agents) each) and terminated (B,) after a solver step;
+        updates the task state, the events dict (adds its own) and the metric accumulators."""
+        raise NotImplementedError
+
+    def markers(self, b: int) -> dict[str, np.ndarray]:
+        """Points (N, 2) in m to draw for member b (targets, the pad to hit); none by default."""
+        return {}
+
+    def scripted_action(self, agent: int = 0) -> np.ndarray:
+        """The scripted baseline's (B, 3) action for a player, in its own frame."""
+        raise NotImplementedError(f"scene kind {self.config.kind!r} has no scripted controller")
+
+    def episode_metrics(self, b: int) -> dict[str, float]:
+        """The task metrics of member b's episode so far (read when it ends)."""
+        return {"return": float(self.episode_return[b].mean()), "steps": float(self.step_index[b])}
+
+    # ------------------------------------------------------------------------------------------
+    # observations
+    # ------------------------------------------------------------------------------------------
+    def task_features(self, agent: int) -> np.ndarray:
+        """(B, K) task features of a player (targets, note, ...); none by default."""
+        return np.zeros((self.batch, 0))
+
+    def own_jets(self, agent: int) -> list[int]:
+        """Indices of the jets a player controls (and observes)."""
+        return list(range(len(self.config.jets)))
+
+    def feature_size(self) -> int:
+        return 7 + 4 * len(self.own_jets(0)) + self.task_features(0).shape[1]
+
+    def observe(self, agent: int = 0) -> dict[str, np.ndarray]:
+        """A player's observation (paper Sections 3.1, 4.1) in its own frame.
+
+        Returns:
+            ``features``: (B, F) float32, the rigid state (c_x, c_y, v_x, v_y, omega, cos theta,
+            sin theta), then per own jet (s, s_dot, beta, beta_dot) in SI units and radians,
+            then the task features;
+            ``field`` (observation "field" only): (B, 2, ny, nx) float32 cell-centred velocity,
+            m/s, channels (u, v), row 0 at the floor; zero outside a liquid.
+        """
+        st = self.sim.body_state
+        rigid = np.stack([st[:, 0], st[:, 1], st[:, 3], st[:, 4], st[:, 5], np.cos(st[:, 2]), np.sin(st[:, 2])], axis=1)
+        jets = self.jet_state[:, self.own_jets(agent)].reshape(self.batch, -1)
+        obs = {}
+        if self.config.observation == "field":
+            obs["field"] = np.ascontiguousarray(np.moveaxis(self.sim.observed_velocity(), -1, 1), dtype=np.float32)
+        obs["features"] = np.concatenate([rigid, jets, self.task_features(agent)], axis=1).astype(np.float32)
+        return obs
+
+    def to_world_action(self, agent: int, action: np.ndarray) -> np.ndarray:
+        """A player's (B, len(own_jets), 3) action in its frame, as world-frame per-jet actions."""
+        return action
+
+
+class TwoPlayerScene(Scene):
+    """A ball game: player 0 (left) and player 1 (right) each control one jet; player 1 sees and
+    acts in the scene mirrored about x = W / 2, so that one network serves both (Section 5.2).
+
+    Mirroring maps x to W - x and flips the x velocity, the spin, the angle and every tilt (a
+    counter-clockwise tilt becomes clockwise); a floor jet's position maps to W - s and its rate
+    flips, a side-wall jet's height is kept. Player k's own jet is jet k, and jet 1 mirrored is
+    where jet 0 would be.
+    """
+
+    n_agents = 2
+    agent_names = ("left", "right")
+
+    def own_jets(self, agent: int) -> list[int]:
+        return [agent]
+
+    def _along_sign(self, k: int) -> float:
+        return -1.0 if self.config.jets[k].side in ("bottom", "top") else 1.0
+
+    def mirror_jet_state(self, state: np.ndarray, k: int) -> np.ndarray:
+        """(B, 4) state of jet k as seen in the mirrored frame."""
+        out = state.copy()
+        sgn = self._along_sign(k)
+        if sgn < 0:
+            out[:, 0] = self.width - state[:, 0]
+        out[:, 1] = sgn * state[:, 1]
+        out[:, 2:] = -state[:, 2:]
+        return out
+
+    def observe(self, agent: int = 0) -> dict[str, np.ndarray]:
+        obs = super().observe(0)
+        if agent == 0:
+            obs["features"] = np.concatenate([obs["features"][:, :7], self.jet_state[:, 0],
+                                              self.task_features(0)], axis=1).astype(np.float32)
+            return obs
+        st = self.sim.body_state
+        rigid = np.stack([self.width - st[:, 0], st[:, 1], -st[:, 3], st[:, 4], -st[:, 5], np.cos(st[:, 2]),
+                          -np.sin(st[:, 2])], axis=1)
+        jet = self.mirror_jet_state(self.jet_state[:, 1], 1)
+        obs["features"] = np.concatenate([rigid, jet, self.task_features(1)], axis=1).astype(np.float32)
+        if "field" in obs:
+            f = obs["field"][..., ::-1].copy()
+            f[:, 0] *= -1.0
+            obs["field"] = f
+        return obs
+
+    def to_world_action(self, agent: int, action: np.ndarray) -> np.ndarray:
+        if agent == 0:
+            return action
+        out = np.array(action, dtype=np.float64, copy=True)
+        out[..., 0] *= self._along_sign(1)
+        out[..., 1] *= -1.0
+        return out
+
+    def joint_action(self, actions: list[np.ndarray]) -> np.ndarray:
+        """World-frame (B, 2, 3) from each player's (B, 3) action in its own frame."""
+        return np.stack([self.to_world_action(k, np.asarray(a, dtype=np.float64).reshape(self.batch, 3))
+                         for k, a in enumerate(actions)], axis=1)

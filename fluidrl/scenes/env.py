@@ -1,0 +1,188 @@
+"""The scenes behind the standard interfaces: a gymnasium ``Env`` (one simulation), a gymnasium
+``VectorEnv`` (B simulations in one batched solver call per step), and, for the two-player ball
+games, a PettingZoo ``ParallelEnv`` (``fluidrl.scenes.multi``).
+
+A controller, here and in ``fluidrl play``, is a callable ``(obs, scene, agent) -> (B, 3)``: the
+player's observation (a dict of (B, ...) arrays), the scene (scripted controllers read its
+privileged state) and the player index; it returns that player's action in its own frame.
+
+In a two-player scene the single-agent views control the left player; the right one is played by
+an opponent controller (scripted by default; ``set_opponent`` installs any controller, e.g. the
+learner's own policy for self-play, which then sees the mirrored scene).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+
+from fluidrl.scenes.base import Scene
+
+Controller = Callable[[dict, Scene, int], np.ndarray]
+
+
+def observation_space(scene: Scene) -> spaces.Dict:
+    """One player's observation space (shapes without the batch axis), float32."""
+    parts = {}
+    if scene.config.observation == "field":
+        parts["field"] = spaces.Box(-np.inf, np.inf, (2, scene.sim.ny, scene.sim.nx), np.float32)
+    parts["features"] = spaces.Box(-np.inf, np.inf, (scene.feature_size(),), np.float32)
+    return spaces.Dict(parts)
+
+
+ACTION_SPACE = spaces.Box(-1.0, 1.0, (3,), np.float32)
+"""One player's action: track acceleration, tilt acceleration, on/off (> 0), each in [-1, 1]."""
+
+
+def random_controller(seed: int | None = None) -> Controller:
+    """Uniform actions in [-1, 1]^3 from its own generator."""
+    rng = np.random.default_rng(seed)
+
+    def act(obs: dict, scene: Scene, agent: int) -> np.ndarray:
+        return rng.uniform(-1.0, 1.0, (scene.batch, 3))
+
+    return act
+
+
+def idle_controller(obs: dict, scene: Scene, agent: int) -> np.ndarray:
+    """Jet off and still."""
+    a = np.zeros((scene.batch, 3))
+    a[:, 2] = -1.0
+    return a
+
+
+def _take(obs: dict, b) -> dict:
+    return {k: v[b] for k, v in obs.items()}
+
+
+class _Stepper:
+    """Shared by the single and vector views: the learner's player, the opponent, metrics."""
+
+    def __init__(self, scene: Scene, opponent: Controller | None):
+        self.scene = scene
+        if scene.n_agents == 2 and opponent is None:
+            from fluidrl.scenes.scripted import scripted_controller
+
+            opponent = scripted_controller(scene)
+        self.opponent = opponent
+
+    def world_action(self, action: np.ndarray) -> np.ndarray:
+        sc = self.scene
+        a = np.asarray(action, dtype=np.float64).reshape(sc.batch, 3)
+        if sc.n_agents == 1:
+            return a[:, None, :]
+        other = self.opponent(sc.observe(1), sc, 1)
+        return sc.joint_action([a, other])
+
+    def infos(self, res, members) -> list[dict]:
+        out = []
+        for b in members:
+            info: dict[str, Any] = {f"reward_{k}": float(v[b, 0]) for k, v in res.terms.items()}
+            info.update({k: float(v[b]) for k, v in res.events.items() if v[b]})
+            if res.terminated[b] or res.truncated[b]:
+                info["episode_metrics"] = self.scene.episode_metrics(b)
+            out.append(info)
+        return out
+
+
+class FluidEnv(gym.Env):
+    """One simulation of a scene as a gymnasium environment (the left player in a ball game).
+
+    ``reset(seed=s)`` starts the episode from seed s (the same seed, the same episode);
+    ``info`` holds each reward term (``reward_<term>``), the events of the step and, on the last
+    step, ``episode_metrics``.
+    """
+
+    metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": 50}
+
+    def __init__(self, scene: Scene, opponent: Controller | None = None, render_mode: str | None = None):
+        if scene.batch != 1:
+            raise ValueError(f"FluidEnv steps one simulation; the scene has batch {scene.batch} (use FluidVectorEnv)")
+        self.scene = scene
+        self._stepper = _Stepper(scene, opponent)
+        self.observation_space = observation_space(scene)
+        self.action_space = ACTION_SPACE
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / scene.dt)}
+
+    def set_opponent(self, opponent: Controller) -> None:
+        """The right player's controller (e.g. the learner itself, for self-play)."""
+        self._stepper.opponent = opponent
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is None:
+            seed = int(self.np_random.integers(2**31))
+        self.scene.reset([0], [seed])
+        return _take(self.scene.observe(0), 0), {}
+
+    def step(self, action):
+        res = self.scene.step(self._stepper.world_action(action))
+        obs = _take(self.scene.observe(0), 0)
+        info = self._stepper.infos(res, [0])[0]
+        return obs, float(res.reward[0, 0]), bool(res.terminated[0]), bool(res.truncated[0]), info
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            from fluidrl.scenes.render import frame
+
+            return frame(self.scene, 0)
+        return None
+
+
+class FluidVectorEnv(VectorEnv):
+    """B simulations of a scene stepped together: one batched solver call per step.
+
+    Autoreset is SAME_STEP: when an episode ends, ``infos["final_obs"]`` and
+    ``infos["final_info"]`` (with ``episode_metrics``) hold its last observation and info, masked
+    by ``infos["_final_obs"]``, and the returned observation is that of the new episode.
+    """
+
+    metadata: ClassVar[dict] = {"render_modes": [], "autoreset_mode": AutoresetMode.SAME_STEP}
+
+    def __init__(self, scene: Scene, opponent: Controller | None = None):
+        self.scene = scene
+        self._stepper = _Stepper(scene, opponent)
+        self.num_envs = scene.batch
+        self.single_observation_space = observation_space(scene)
+        self.single_action_space = ACTION_SPACE
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
+
+    def set_opponent(self, opponent: Controller) -> None:
+        self._stepper.opponent = opponent
+
+    def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
+        B = self.num_envs
+        if seed is None:
+            seeds = [int(s) for s in np.random.SeedSequence().generate_state(B)]
+        elif isinstance(seed, int):
+            seeds = [seed + k for k in range(B)]
+        else:
+            seeds = list(seed)
+        self.scene.reset(np.arange(B), seeds)
+        return self.scene.observe(0), {}
+
+    def step(self, actions):
+        sc = self.scene
+        res = sc.step(self._stepper.world_action(actions))
+        done = res.terminated | res.truncated
+        infos: dict[str, Any] = {f"reward_{k}": v[:, 0].copy() for k, v in res.terms.items()}
+        obs = sc.observe(0)
+        if done.any():
+            ended = np.flatnonzero(done)
+            infos["final_obs"] = np.array([_take(obs, b) if done[b] else None for b in range(self.num_envs)], dtype=object)
+            finals = self._stepper.infos(res, range(self.num_envs))
+            infos["final_info"] = np.array([finals[b] if done[b] else None for b in range(self.num_envs)], dtype=object)
+            infos["_final_obs"] = done.copy()
+            infos["_final_info"] = done.copy()
+            sc.reset(ended)
+            fresh = sc.observe(0)
+            for k in obs:
+                obs[k][ended] = fresh[k][ended]
+        return obs, res.reward[:, 0].copy(), res.terminated.copy(), res.truncated.copy(), infos

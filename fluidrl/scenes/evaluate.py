@@ -1,0 +1,87 @@
+"""The evaluation protocol: seeded episodes of a scene under given controllers, each episode's
+task metrics, and their means with 95 % intervals.
+
+All episodes run in one batched scene (member k starts from seed ``seed + k``), so evaluating
+20 episodes costs about as much solver time as a few single ones on two cores. A member whose
+episode ended keeps stepping with its jets off until the slowest member ends; its metrics were
+taken at its end.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import stats
+
+from fluidrl.scenes.base import Scene
+
+
+def interval(values, binary: bool = False, level: float = 0.95) -> tuple[float, float, float]:
+    """(mean, low, high) of a sample: Student's t interval, or Wilson's score interval for a
+    share of 0/1 outcomes (the t interval of an all-success sample would have zero width)."""
+    x = np.asarray(values, dtype=np.float64)
+    n = x.size
+    m = float(x.mean()) if n else float("nan")
+    if n < 2:
+        return m, m, m
+    if binary:
+        z = stats.norm.ppf(0.5 + level / 2)
+        centre = (m + z * z / (2 * n)) / (1 + z * z / n)
+        half = z * np.sqrt(m * (1 - m) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+        return m, float(centre - half), float(centre + half)
+    half = stats.t.ppf(0.5 + level / 2, n - 1) * x.std(ddof=1) / np.sqrt(n)
+    return m, float(m - half), float(m + half)
+
+
+BINARY_METRICS = ("success", "fell", "won")
+"""Metrics that are 0/1 per episode (their interval is Wilson's)."""
+
+
+@dataclass
+class Evaluation:
+    episodes: list[dict[str, float]]
+    """Each episode's metrics, in seed order."""
+    summary: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+    """metric -> (mean, low, high), 95 %."""
+    env_steps_per_s: float = 0.0
+    """Simulation steps (all members) per wall-clock second, controller time included."""
+
+    def line(self, keys=None) -> str:
+        keys = keys or list(self.summary)
+        return ", ".join(f"{k} {m:.3g} [{lo:.3g}, {hi:.3g}]" for k, (m, lo, hi) in self.summary.items() if k in keys)
+
+
+def evaluate(scene: Scene, controllers: list, seed: int = 0, on_step=None) -> Evaluation:
+    """Run one episode per batch member from seeds seed, seed + 1, ... until all have ended.
+
+    Args:
+        scene: a scene whose batch is the number of episodes.
+        controllers: one controller ``(obs, scene, agent) -> (B, 3)`` per player.
+        on_step: called as ``on_step(scene, result)`` after every step (recording, video).
+    """
+    B = scene.batch
+    scene.reset(np.arange(B), [seed + k for k in range(B)])
+    metrics: list[dict | None] = [None] * B
+    ended = np.zeros(B, dtype=bool)
+    steps = 0
+    t0 = time.perf_counter()
+    while not ended.all():
+        acts = [np.asarray(c(scene.observe(k), scene, k), dtype=np.float64).reshape(B, 3)
+                for k, c in enumerate(controllers)]
+        world = scene.joint_action(acts) if scene.n_agents == 2 else acts[0][:, None, :]
+        world[ended, :, :] = 0.0
+        world[ended, :, 2] = -1.0
+        res = scene.step(world)
+        steps += B
+        if on_step is not None:
+            on_step(scene, res)
+        for b in np.flatnonzero((res.terminated | res.truncated) & ~ended):
+            metrics[b] = scene.episode_metrics(int(b))
+            ended[b] = True
+    wall = time.perf_counter() - t0
+    episodes = [m for m in metrics if m is not None]
+    summary = {k: interval([e[k] for e in episodes if k in e], binary=k in BINARY_METRICS)
+               for k in episodes[0]}
+    return Evaluation(episodes=episodes, summary=summary, env_steps_per_s=steps / wall)

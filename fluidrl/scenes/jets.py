@@ -1,0 +1,118 @@
+"""Jet kinematics F_I of the paper's Section 5.1: how an action moves a jet along its track.
+
+The jet state I of one jet is (position along its side s, its rate s_dot, tilt beta, its rate
+beta_dot); the action is (track acceleration, tilt acceleration, on/off), each in [-1, 1] as the
+policy emits it and scaled here to the configured limits.
+
+Integration: semi-implicit (symplectic) Euler, s_dot' = s_dot + s_ddot dt, s' = s + s_dot' dt,
+which is the paper's s + s_dot dt + s_ddot dt^2 written out (the same expression, not the
+Taylor form with dt^2 / 2). The position is clamped to the track and the tilt to
+[-beta_max, beta_max]; at a bound the rate that points out of the range is zeroed, so pushing
+against a stop does not wind up a velocity that would hold the jet there afterwards.
+
+delta_jet (on/off) is the third action output thresholded at 0: on when > 0. A Gaussian policy
+thus keeps a continuous action space, and its mean sets the probability of firing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fluidrl.solver.config import JET_MODELS, SIDES, _check
+from fluidrl.solver.spec import JetSpec
+
+
+@dataclass
+class JetTrack:
+    """One controlled jet: its spout (``JetSpec``'s fields) and the track it moves on.
+
+    Angles are degrees here, as in ``conf/scene/*.yaml``; :meth:`spec` and the arrays of
+    :class:`JetState` use radians.
+    """
+
+    side: str = "bottom"
+    """Domain side carrying the jet (bottom: moves in x; left/right: moves in y)."""
+    track: list[float] = field(default_factory=lambda: [0.0, 5.0])
+    """[a_jet, b_jet]: range of the position along the side, m (paper Table 2: [0, W])."""
+    start: float = 2.5
+    """Initial position along the side, m."""
+    tilt_max: float = 60.0
+    """beta_max, degrees (paper Table 2: 60)."""
+    accel_max: float = 20.0
+    """|s_ddot| at action +-1, m/s^2."""
+    tilt_accel_max: float = 1200.0
+    """|beta_ddot| at action +-1, degrees/s^2."""
+    radius: float = 0.12
+    """Spout radius r_jet, m (paper Table 2: 0.12)."""
+    speed: float = 5.0
+    """Jet speed when on, m/s."""
+    model: str = "force"
+    """force (the wind template f(I) of Fig. 4) or inflow; see ``fluidrl.solver.spec.JetSpec``."""
+    source_depth: float = 0.24
+    force_tau: float = 0.02
+    emit_density: float = 1.0
+
+    def validate(self, key: str, along: float) -> None:
+        """``along``: the side's length (W for bottom/top, H for left/right), m."""
+        _check(self.side in SIDES, f"{key}.side", f"one of {SIDES}", self.side)
+        _check(len(self.track) == 2 and 0.0 <= self.track[0] < self.track[1] <= along, f"{key}.track",
+               f"[a, b] with 0 <= a < b <= {along:g} m", self.track)
+        _check(self.track[0] <= self.start <= self.track[1], f"{key}.start", f"in the track {self.track} m", self.start)
+        _check(0.0 <= self.tilt_max < 90.0, f"{key}.tilt_max", "in [0, 90) degrees", self.tilt_max)
+        _check(self.accel_max > 0.0, f"{key}.accel_max", "> 0 m/s^2", self.accel_max)
+        _check(self.tilt_accel_max > 0.0, f"{key}.tilt_accel_max", "> 0 degrees/s^2", self.tilt_accel_max)
+        _check(self.model in JET_MODELS, f"{key}.model", f"one of {JET_MODELS}", self.model)
+        self.spec().validate(key)
+
+    def spec(self) -> JetSpec:
+        """The solver's view of the spout."""
+        return JetSpec(side=self.side, radius=self.radius, speed=self.speed, model=self.model,
+                       source_depth=self.source_depth, force_tau=self.force_tau, emit_density=self.emit_density)
+
+
+@dataclass
+class JetLimits:
+    """The tracks of J jets as arrays (J,), SI and radians: what :func:`advance_jets` needs."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+    tilt_max: np.ndarray
+    accel_max: np.ndarray
+    tilt_accel_max: np.ndarray
+
+    @classmethod
+    def of(cls, tracks: list[JetTrack]) -> JetLimits:
+        return cls(lo=np.array([t.track[0] for t in tracks], dtype=np.float64),
+                   hi=np.array([t.track[1] for t in tracks], dtype=np.float64),
+                   tilt_max=np.radians([t.tilt_max for t in tracks]).astype(np.float64),
+                   accel_max=np.array([t.accel_max for t in tracks], dtype=np.float64),
+                   tilt_accel_max=np.radians([t.tilt_accel_max for t in tracks]).astype(np.float64))
+
+
+def advance_jets(state: np.ndarray, action: np.ndarray, limits: JetLimits, dt: float) -> np.ndarray:
+    """F_I: the jet states one step on.
+
+    Args:
+        state: (B, J, 4) position s (m), rate (m/s), tilt beta (rad), tilt rate (rad/s).
+        action: (B, J, 3) track acceleration, tilt acceleration, on/off, each in [-1, 1]
+            (accelerations are clipped to it, then scaled by the limits).
+        limits: the jets' tracks.
+        dt: the time step, s.
+
+    Returns:
+        (new state (B, J, 4), on (B, J) as 0.0/1.0).
+    """
+    a = np.clip(action[..., 0], -1.0, 1.0) * limits.accel_max
+    b = np.clip(action[..., 1], -1.0, 1.0) * limits.tilt_accel_max
+    out = np.empty_like(state)
+    for k, (acc, lo, hi, col) in enumerate(((a, limits.lo, limits.hi, 0), (b, -limits.tilt_max, limits.tilt_max, 2))):
+        rate = state[..., col + 1] + acc * dt
+        pos = state[..., col] + rate * dt
+        below, above = pos <= lo, pos >= hi
+        out[..., col] = np.clip(pos, lo, hi)
+        # the rate into a stop is dropped; a rate away from it is kept
+        out[..., col + 1] = np.where((below & (rate < 0.0)) | (above & (rate > 0.0)), 0.0, rate)
+    on = (action[..., 2] > 0.0).astype(np.float64)
+    return out, on

@@ -1,0 +1,176 @@
+"""The two-player ball games (paper Section 5.2): the PettingZoo and gymnasium views, the reward
+rules on constructed states, the mirrored view of the right player, contact events, determinism
+and the scripted baselines."""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+
+from fluidrl.app import make_env, make_parallel_env, make_scene
+from fluidrl.scenes.env import random_controller
+from fluidrl.scenes.evaluate import evaluate
+from fluidrl.scenes.scripted import scripted_controller
+
+GAMES = ["ballgame_winwin", "ballgame_zerosum"]
+FAST = ["solver.threads=1", "scene.steps=60"]
+
+
+@pytest.mark.parametrize("game", GAMES)
+def test_parallel_api(game: str) -> None:
+    from pettingzoo.test import parallel_api_test
+
+    env = make_parallel_env(game, FAST)
+    parallel_api_test(env, num_cycles=100)
+    obs, _ = env.reset(seed=3)
+    assert set(obs) == {"left", "right"} and env.agents == ["left", "right"]
+
+
+@pytest.mark.parametrize("game", GAMES)
+def test_check_env_single_agent_view(game: str) -> None:
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(make_env(game, ["solver.threads=1", "scene.steps=40"]), skip_render_check=True)
+
+
+def _scene(game: str, batch: int = 1, extra=()):
+    sc = make_scene(game, ["solver.threads=1", "scene.serve_both_sides=false", *extra], batch=batch)
+    sc.reset(seeds=list(range(batch)))
+    return sc
+
+
+def _no_events(sc) -> dict:
+    return {f"touch_{t}": np.zeros(sc.batch) for t in sc.targets}
+
+
+def test_winwin_crossing_is_rewarded_only_above_the_board() -> None:
+    sc = _scene("ballgame_winwin", batch=2)
+    sc._prev_x[:] = 2.4
+    sc.sim.body_state[:, 0] = 2.6
+    sc.sim.body_state[:, 1] = [2.2, 1.0]        # above the board (HB = 5/3 m), beside it
+    sc.sim.body_state[:, 3] = 2.0
+    terms, terminated = sc.task_step(_no_events(sc))
+    w = sc.reward_weights
+    np.testing.assert_allclose(terms["side"][0], w.w_side * (1 - np.exp(-2.0)))
+    np.testing.assert_allclose(terms["side"][1], 0.0)
+    assert not terminated.any() and list(sc.crossings) == [1, 0]
+
+
+def test_winwin_board_hit_is_penalised_and_a_fall_ends_the_episode() -> None:
+    sc = _scene("ballgame_winwin", batch=3)
+    ev = _no_events(sc)
+    ev["touch_board"][0] = 1.0
+    ev["touch_bottom"][1] = 1.0
+    sc.jet_on[:] = [[1, 0], [0, 0], [1, 1]]
+    terms, terminated = sc.task_step(ev)
+    w = sc.reward_weights
+    np.testing.assert_allclose(terms["hit"], [[w.w_hit] * 2, [w.w_hit] * 2, [0, 0]])
+    np.testing.assert_allclose(terms["effort"], w.w_e * (1 - sc.jet_on))
+    assert list(terminated) == [False, True, False]
+    assert sc.episode_metrics(1)["fell"] == 1.0 and sc.episode_metrics(0)["fell"] == 0.0
+
+
+@pytest.mark.parametrize(("target", "x", "loser"), [
+    ("bottom", 1.0, 0), ("bottom", 4.0, 1), ("left", 0.3, 0), ("right", 4.7, 1),
+    ("board", 2.3, 0), ("board", 2.7, 1), (None, 2.0, -1)])
+def test_zerosum_loser_rules(target, x, loser) -> None:
+    sc = _scene("ballgame_zerosum")
+    sc.sim.body_state[0, 0] = x
+    ev = _no_events(sc)
+    if target:
+        ev[f"touch_{target}"][0] = 1.0
+    assert sc.loser(ev)[0] == loser
+    terms, terminated = sc.task_step(ev)
+    assert terminated[0] == (loser >= 0)
+    expected = [0.0, 0.0] if loser < 0 else [-1.0 if k == loser else 1.0 for k in (0, 1)]
+    np.testing.assert_allclose(terms["outcome"][0], expected)
+    assert terms["outcome"].sum() == 0.0
+
+
+@pytest.mark.parametrize("game", GAMES)
+def test_right_player_sees_the_mirrored_scene(game: str) -> None:
+    sc, mirrored = _scene(game), _scene(game)
+    rng = np.random.default_rng(0)
+    W, nx = sc.width, sc.sim.nx
+    u, v = rng.normal(size=sc.sim.u.shape), rng.normal(size=sc.sim.v.shape)
+    sc.sim.u[...], sc.sim.v[...] = u, v
+    mirrored.sim.u[...] = -u[:, :, ::-1]        # u faces x_i = i dx map to x_{nx - i}
+    mirrored.sim.v[...] = v[:, :, ::-1]         # v faces at cell centres map to cell nx - 1 - i
+    assert mirrored.sim.u.shape[2] == nx + 1
+    body = np.array([1.3, 1.9, 0.4, 0.7, -0.5, 1.1])
+    sc.sim.body_state[0] = body
+    mirrored.sim.body_state[0] = [W - body[0], body[1], -body[2], -body[3], body[4], -body[5]]
+    sc.jet_state[0] = [[1.0, 0.3, 0.2, -0.4], [1.8 if game.endswith("zerosum") else 3.9, -0.6, -0.3, 0.5]]
+    mirrored.jet_state[:, 0] = sc.mirror_jet_state(sc.jet_state[:, 1], 1)
+    seen, reference = sc.observe(1), mirrored.observe(0)
+    np.testing.assert_allclose(seen["features"], reference["features"], rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(seen["field"], reference["field"], rtol=1e-6, atol=1e-6)
+    # the scripted law reads the same state: the same action in each player's own frame
+    np.testing.assert_allclose(sc.scripted_action(1), mirrored.scripted_action(0), atol=1e-9)
+
+
+def test_ball_dropped_on_the_floor_fires_touch_bottom_and_terminates() -> None:
+    sc = _scene("ballgame_winwin")
+    sc.sim.body_state[0] = [1.0, 0.4, 0.0, 0.0, -2.0, 0.0]
+    off = np.zeros((1, 2, 3))
+    off[..., 2] = -1.0
+    for _ in range(20):
+        res = sc.step(off)
+        if res.terminated[0]:
+            break
+    assert res.events["touch_bottom"][0] == 1.0 and res.terminated[0]
+    np.testing.assert_allclose(res.terms["hit"][0], [sc.reward_weights.w_hit] * 2)
+
+
+@pytest.mark.parametrize("game", GAMES)
+def test_seeded_runs_are_identical(game: str) -> None:
+    runs = []
+    for _ in range(2):
+        sc = make_scene(game, ["solver.threads=1"], batch=2)
+        sc.reset(seeds=[5, 6])
+        ctl = random_controller(7)
+        for _ in range(30):
+            sc.step(sc.joint_action([ctl(None, sc, 0), ctl(None, sc, 1)]))
+        runs.append((sc.sim.body_state.copy(), sc.jet_state.copy(), sc.episode_return.copy()))
+    for a, b in zip(*runs):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_serve_alternates_sides_by_seed() -> None:
+    sc = make_scene("ballgame_winwin", ["solver.threads=1"], batch=8)
+    sc.reset(seeds=list(range(8)))
+    left = sc.sim.body_state[:, 0] < sc.width / 2
+    assert 0 < left.sum() < 8
+
+
+@functools.lru_cache(maxsize=None)
+def _eval(game: str, who: str, batch: int = 8) -> dict:
+    """The summary of 8 seeded episodes (seeds 0..7) of the scripted pair or of two random players
+    (cached: each evaluation runs once per session)."""
+    sc = make_scene(game, ["solver.threads=1"], batch=batch)
+    ctl = [scripted_controller(sc)] * 2 if who == "scripted" else [random_controller(1), random_controller(2)]
+    return evaluate(sc, ctl, seed=0).summary
+
+
+# The bars are about half of what the scripted pair measured over seeds 0..7 (smoke, 11 m/s jets);
+# seeds 0..19: win-win scripted steps 487 [469, 506], fell 0.10, random steps 85.5, fell 1.0;
+# zero-sum scripted rally 140 [109, 170], random 97.5 [89, 106].
+def test_winwin_scripted_keeps_the_ball_up_longer_than_random() -> None:
+    scripted, rand = _eval("ballgame_winwin", "scripted"), _eval("ballgame_winwin", "random")
+    assert scripted["fell"][0] <= 0.5            # measured 0.0 (random: 1.0)
+    assert scripted["steps"][0] >= 250.0         # measured 500 (random: 79.6)
+    assert scripted["steps"][0] > 2 * rand["steps"][0]
+
+
+@pytest.mark.xfail(reason="the scripted win-win pair keeps the ball up but does not yet lob it over the board "
+                          "(measured 0 crossings over seeds 0..19)", strict=True)
+def test_winwin_scripted_crosses_the_board() -> None:
+    assert _eval("ballgame_winwin", "scripted")["crossings"][0] >= 2.0
+
+
+def test_zerosum_scripted_rallies_last_longer_than_random() -> None:
+    scripted, rand = _eval("ballgame_zerosum", "scripted"), _eval("ballgame_zerosum", "random")
+    assert scripted["rally"][0] >= 70.0          # measured 141 [84, 198] (random: 97.1 [79, 116])
+    assert scripted["rally"][0] > rand["rally"][0]
