@@ -145,7 +145,7 @@ def test_serve_alternates_sides_by_seed() -> None:
     assert 0 < left.sum() < 8
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _eval(game: str, who: str, batch: int = 8) -> dict:
     """The summary of 8 seeded episodes (seeds 0..7) of the scripted pair or of two random players
     (cached: each evaluation runs once per session)."""
