@@ -119,9 +119,10 @@ class Scene:
         _check(reward.kind == self.reward_kind, "reward.kind", f"{self.reward_kind!r} for scene kind {config.kind!r}",
                reward.kind)
         reward.validate()
-        if (config.fluid == "liquid") != (solver.buoyancy == "hydrostatic" and solver.pressure.method == "mic0pcg"):
-            raise ConfigError(f"scene.fluid={config.fluid} needs solver={'liquid' if config.fluid == 'liquid' else 'default'}"
-                              " (conf/solver/<that>.yaml)")
+        if config.fluid == "liquid" and not (solver.buoyancy == "hydrostatic" and solver.pressure.method == "mic0pcg"):
+            # the solver would refuse too, naming its own key; the scene's choice is what to change
+            raise ConfigError("scene.fluid=liquid needs solver=liquid (conf/solver/liquid.yaml: hydrostatic buoyancy, "
+                              "MIC(0)-PCG)")
         self.config, self.reward_weights, self.solver_config = config, reward, solver
         self.batch = batch
         self.width, self.height, self.dt = solver.width, solver.height, solver.dt
