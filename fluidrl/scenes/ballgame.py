@@ -204,19 +204,6 @@ class BallGameScene(TwoPlayerScene):
         self.crossings += crossed
         return crossed
 
-    def own_frame(self, agent: int) -> tuple[np.ndarray, np.ndarray]:
-        """The body state (B, 6) and the player's own jet state (B, 4) in its own frame (player 1:
-        mirrored about x = W/2, which maps it onto the left player's half)."""
-        st = self.sim.body_state.copy()
-        jet = self.jet_state[:, agent].copy()
-        if agent == 1:
-            st[:, 0] = self.width - st[:, 0]
-            st[:, 2:4] = -st[:, 2:4]
-            st[:, 4] = self.sim.body_state[:, 4]
-            st[:, 5] = -st[:, 5]
-            jet = self.mirror_jet_state(jet, 1)
-        return st, jet
-
     def own_track(self, agent: int) -> tuple[float, float]:
         """[a, b] of the player's own jet in its own frame, m."""
         a, b = self.config.jets[agent].track

@@ -259,13 +259,12 @@ class Scene:
             ``field`` (observation "field" only): (B, 2, ny, nx) float32 cell-centred velocity,
             m/s, channels (u, v), row 0 at the floor; zero outside a liquid.
         """
-        st = self.sim.body_state
-        rigid = np.stack([st[:, 0], st[:, 1], st[:, 3], st[:, 4], st[:, 5], np.cos(st[:, 2]), np.sin(st[:, 2])], axis=1)
         jets = self.jet_state[:, self.own_jets(agent)].reshape(self.batch, -1)
         obs = {}
         if self.config.observation == "field":
             obs["field"] = np.ascontiguousarray(np.moveaxis(self.sim.observed_velocity(), -1, 1), dtype=np.float32)
-        obs["features"] = np.concatenate([rigid, jets, self.task_features(agent)], axis=1).astype(np.float32)
+        obs["features"] = np.concatenate([_rigid_features(self.sim.body_state), jets, self.task_features(agent)],
+                                         axis=1).astype(np.float32)
         return obs
 
     def to_world_action(self, agent: int, action: np.ndarray) -> np.ndarray:
@@ -302,17 +301,24 @@ class TwoPlayerScene(Scene):
         out[:, 2:] = -state[:, 2:]
         return out
 
+    def own_frame(self, agent: int) -> tuple[np.ndarray, np.ndarray]:
+        """The body state (B, 6) and the player's own jet state (B, 4) in its own frame (player 1:
+        mirrored about x = W/2, which maps it onto the left player's half)."""
+        st = self.sim.body_state.copy()
+        jet = self.jet_state[:, agent].copy()
+        if agent == 1:
+            st[:, 0] = self.width - st[:, 0]
+            st[:, 2:4] = -st[:, 2:4]      # angle, v_x
+            st[:, 5] = -st[:, 5]          # spin
+            jet = self.mirror_jet_state(jet, 1)
+        return st, jet
+
     def observe(self, agent: int = 0) -> dict[str, np.ndarray]:
         obs = super().observe(0)
         if agent == 0:
-            obs["features"] = np.concatenate([obs["features"][:, :7], self.jet_state[:, 0],
-                                              self.task_features(0)], axis=1).astype(np.float32)
             return obs
-        st = self.sim.body_state
-        rigid = np.stack([self.width - st[:, 0], st[:, 1], -st[:, 3], st[:, 4], -st[:, 5], np.cos(st[:, 2]),
-                          -np.sin(st[:, 2])], axis=1)
-        jet = self.mirror_jet_state(self.jet_state[:, 1], 1)
-        obs["features"] = np.concatenate([rigid, jet, self.task_features(1)], axis=1).astype(np.float32)
+        st, jet = self.own_frame(1)
+        obs["features"] = np.concatenate([_rigid_features(st), jet, self.task_features(1)], axis=1).astype(np.float32)
         if "field" in obs:
             f = obs["field"][..., ::-1].copy()
             f[:, 0] *= -1.0
@@ -331,3 +337,8 @@ class TwoPlayerScene(Scene):
         """World-frame (B, 2, 3) from each player's (B, 3) action in its own frame."""
         return np.stack([self.to_world_action(k, np.asarray(a, dtype=np.float64).reshape(self.batch, 3))
                          for k, a in enumerate(actions)], axis=1)
+
+
+def _rigid_features(st: np.ndarray) -> np.ndarray:
+    """(B, 7) c_x, c_y, v_x, v_y, omega, cos theta, sin theta from body states (B, 6)."""
+    return np.stack([st[:, 0], st[:, 1], st[:, 3], st[:, 4], st[:, 5], np.cos(st[:, 2]), np.sin(st[:, 2])], axis=1)

@@ -14,7 +14,7 @@ Control law (evaluated per batch member; stateless except the optional integrals
    law therefore acts on the predicted position: x_p = x + lead vx and y_p = y + lead vy.
 2. Lateral set-point (the jet's aim point at the body's height). A 2D jet pushes the body
    *away* from its axis: a jet that hits the body's left side pushes it to the right. The map
-   in /tmp/scratch/balance_findings.md measures this. The aim point is therefore
+   in docs/baselines.md measures this. The aim point is therefore
        hit = tx + k_follow (x_p - tx) + clip(aim_offset_x (x_p - tx) + aim_offset_v vx, +-offset_lim).
    With k_follow = 1 the jet stays under the body. It is placed a few cm to the side the body
    must move away from, which gives a PD law on x with the jet as the actuator. With k_follow = 0
@@ -38,8 +38,8 @@ Control law (evaluated per batch member; stateless except the optional integrals
    An off-centre hit exerts a torque.
 
 Tuned defaults per variant are in ``GAINS``. The scene parameters they were tuned with are jet
-speed, force_tau, source_depth, pool and drains. Those parameters and the measured success
-rates are in /tmp/scratch/balance_findings.md and in ``SCENE`` below. The smoke variants are
+speed, force_tau, source_depth, pool and drains; they are in ``conf/scene/balance_*.yaml`` and
+the measured success rates in ``docs/baselines.md``. The smoke variants are
 solved only with a viscous fluid (solver.viscosity.nu = 0.05, not in the paper); the liquid cross
 is not solved. Integral terms and per-member state: :class:`BalanceController`.
 """
@@ -170,12 +170,4 @@ GAINS = {
     # No spin control: spin error 1.0 rad/s (k_spin of either sign ruins the position)
     "smoke_cross": dataclasses.replace(_SMOKE, ki_x=0.1, ix_lim=0.08),
 }
-"""Tuned defaults per variant (``<fluid>_<shape>``); results in /tmp/scratch/balance_findings2.md."""
-
-SCENE = {
-    "liquid": {"speed": 13.0, "force_tau": 0.02, "source_depth": 0.24, "pool_depth": 0.3,
-               "drains": "floor boxes x in [0, 0.6] and [4.4, 5], 0.07 m high", "extrapolation_layers": 10,
-               "cross": "arm_length 0.3, arm_width 0.24 (liquid only)"},
-    "smoke": {"speed": 14.0, "force_tau": 0.02, "source_depth": 0.24, "top": "wall", "viscosity_nu": 0.05},
-}
-"""The scene parameters the gains were tuned with (jet speed m/s, JetSpec force model, liquid pool)."""
+"""Tuned defaults per variant (``<fluid>_<shape>``); results in ``docs/baselines.md``."""
