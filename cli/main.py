@@ -43,6 +43,8 @@ class Command:
     run: str
     """Function of fluidrl.app that runs the job: ``run(cfg, output_dir)``."""
     examples: tuple[str, ...] = ()
+    results: tuple[str, ...] = ()
+    """Files that mark a directory as holding this command's results: a run into it is refused."""
 
 
 COMMANDS = {
@@ -60,7 +62,18 @@ COMMANDS = {
         run="run_play",
         examples=("fluidrl play scene=balance_smoke_ball controller=scripted",
                   "fluidrl play scene=music controller=random episodes=20",
-                  "fluidrl play scene=balance_liquid_ball video=true"),
+                  "fluidrl play scene=balance_liquid_ball video=true",
+                  "fluidrl play controller=outputs/<date>/<time>-train solver.nx=80 solver.ny=48"),
+    ),
+    "train": Command(
+        summary="train a controller by TRPO and the autoencoder (Algorithm 1): checkpoints, curves, Rerun",
+        config_name="train",
+        check="train_job",
+        run="run_train",
+        examples=("fluidrl train", "fluidrl train scene=balance_smoke_cross policy=mlp seed=1",
+                  "fluidrl train policy=paper algo=paper solver.nx=160 solver.ny=96",
+                  "fluidrl train resume=outputs/<date>/<time>-train"),
+        results=("trainer.pt",),
     ),
 }
 
@@ -191,6 +204,11 @@ def _check(command: Command, overrides: list[str], multirun: bool) -> None:
             if parsed.is_sweep_override() and not multirun:
                 _fail(f"{ov} is a sweep: add -m (--multirun) for one job per value, or write key=[a,b] for a list")
         jobs = _expand_sweeps(overrides, parser) if multirun else [overrides]
+        for ov in overrides:
+            key, _, value = ov.partition("=")
+            if key == "hydra.run.dir" and any((Path(value) / name).exists() for name in command.results):
+                _fail(f"hydra.run.dir={value} already holds a training run; give resume={value} to continue it, "
+                      "or another directory")
         for job in jobs:
             try:
                 check(compose(command.config_name, overrides=job))

@@ -33,7 +33,8 @@ from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
 
 from fluidrl.bench.config import BenchConfig
-from fluidrl.play import PlayConfig
+from fluidrl.play import CONTROLLERS, PlayConfig
+from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
 from fluidrl.scenes import SCENE_KINDS, scene_classes
 from fluidrl.scenes.rewards import REWARDS
 from fluidrl.solver.config import ConfigError, SolverConfig
@@ -52,6 +53,8 @@ def register_configs() -> None:
     cs.store(name="solver_schema", node=SolverConfig)
     cs.store(name="bench_schema", node=BenchConfig)
     cs.store(name="body_schema", node=BodySpec)
+    cs.store(name="policy_schema", node=PolicyConfig)
+    cs.store(name="algo_schema", node=AlgoConfig)
     for kind in SCENE_KINDS:
         cs.store(name=f"{kind}_scene_schema", node=scene_classes(kind)[0])
     for kind, schema in REWARDS.items():
@@ -267,6 +270,10 @@ def play_job(cfg: DictConfig):
     scene, reward, solver = scene_job(cfg, ("scene", "reward", "solver", *_PLAY_KEYS))
     play = _to_typed(PlayConfig, {k: cfg[k] for k in _PLAY_KEYS}, "")
     play.validate()
+    if play.controller not in CONTROLLERS:
+        from fluidrl.train import check_controller
+
+        check_controller(play.controller, scene, solver)
     return play, scene, reward, solver
 
 
@@ -278,6 +285,48 @@ def run_play(cfg: DictConfig, output_dir: str | Path) -> dict:
     from fluidrl.play import run
 
     return run(play=play, scene=scene, reward=reward, solver=solver, output_dir=Path(output_dir))
+
+
+_TRAIN_KEYS = tuple(f.name for f in dataclasses.fields(TrainConfig))
+TWO_PLAYER_KINDS = ("winwin", "zerosum")
+
+
+def train_job(cfg: DictConfig):
+    """Typed (train, algo, policy, scene, reward, solver) configs of ``fluidrl train``; a resumed
+    run's checkpoint is checked against them here, before anything is built."""
+    sections = ("scene", "reward", "solver", "policy", "algo", *_TRAIN_KEYS)
+    scene, reward, solver = scene_job(cfg, sections)
+    train = _to_typed(TrainConfig, {k: cfg[k] for k in _TRAIN_KEYS}, "")
+    train.validate()
+    policy = _to_typed(PolicyConfig, cfg.policy, "policy")
+    policy.validate()
+    algo = _to_typed(AlgoConfig, cfg.algo, "algo")
+    algo.validate()
+    if scene.kind in TWO_PLAYER_KINDS:
+        raise ConfigError(f"scene.kind={scene.kind}: training one network for both players of a ball game on mirrored "
+                          "observations is not built yet; train a balance scene or music")
+    if policy.encoder != "none" and scene.observation != "field":
+        raise ConfigError(f"policy.encoder={policy.encoder} needs scene.observation=field (or policy=mlp)")
+    if train.pretrain and not Path(train.pretrain).is_file():
+        raise ConfigError(f"pretrain: no file {train.pretrain}")
+    if train.resume:
+        from fluidrl.rl.checkpoint import check_meta, load
+        from fluidrl.train import run_meta
+
+        meta = load(Path(train.resume) / "trainer.pt", "resume")["meta"]
+        check_meta(meta, {"policy": dataclasses.asdict(policy), **run_meta(scene, solver), "seed": train.seed,
+                          "update_encoder": algo.update_encoder}, "resume")
+    return train, algo, policy, scene, reward, solver
+
+
+def run_train(cfg: DictConfig, output_dir: str | Path) -> dict:
+    """Run ``fluidrl train``: Algorithm 1 on a scene (``fluidrl.train.run``)."""
+    train, algo, policy, scene, reward, solver = train_job(cfg)
+    if solver.blowup.dump_dir == ".":
+        solver = dataclasses.replace(solver, blowup=dataclasses.replace(solver.blowup, dump_dir=str(output_dir)))
+    from fluidrl.train import run
+
+    return run(train=train, algo=algo, policy=policy, scene=scene, reward=reward, solver=solver, output_dir=Path(output_dir))
 
 
 def make_parallel_env(scene: str = "ballgame_winwin", overrides: tuple[str, ...] | list[str] = (),

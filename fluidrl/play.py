@@ -24,7 +24,8 @@ CONTROLLERS = ("random", "scripted", "idle")
 @dataclass
 class PlayConfig:
     controller: str = "scripted"
-    """random | scripted | idle | a run directory holding a trained policy (``policy.pt``)."""
+    """random | scripted | idle | a ``fluidrl train`` run directory (its ``policy.pt``; the scene
+    and grid must be the run's)."""
     episodes: int = 4
     seed: int = 0
     record: bool = True
@@ -38,7 +39,7 @@ class PlayConfig:
             path = Path(self.controller)
             if not (path / "policy.pt").is_file():
                 raise ConfigError(f"controller must be one of {CONTROLLERS} or a run directory with a trained "
-                                  f"policy.pt, got {self.controller!r} (training is the TRPO issue's; no such file)")
+                                  f"policy.pt (fluidrl train writes one), got {self.controller!r}")
         _check(1 <= self.episodes <= 256, "episodes", "in [1, 256]", self.episodes)
         _check(self.record_every >= 1, "record_every", ">= 1", self.record_every)
         _check(1 <= self.video_fps <= 120, "video_fps", "in [1, 120]", self.video_fps)
@@ -54,7 +55,26 @@ def make_controller(name: str, scene, seed: int):
         return scripted_controller(scene)
     if name == "idle":
         return idle_controller
-    raise ConfigError(f"controller {name!r}: loading a trained policy arrives with the TRPO issue")
+    return trained_controller(Path(name))
+
+
+def trained_controller(run_dir: Path):
+    """The policy of a ``fluidrl train`` run as a controller: the mean action, no decoder, no
+    gradients; torch's threads follow the solver's."""
+    import torch
+
+    from fluidrl.rl.trainer import load_policy
+
+    policy, _ = load_policy(run_dir)
+    if policy.uses_field:
+        del policy.autoencoder.decoder_fc, policy.autoencoder.decoder_conv
+    policy.requires_grad_(False)
+
+    def act(obs: dict, scene, agent: int):
+        with torch.inference_mode():
+            return policy.act(obs, deterministic=True)
+
+    return act
 
 
 def run(play: PlayConfig, scene, reward, solver, output_dir: Path) -> dict:
@@ -62,7 +82,7 @@ def run(play: PlayConfig, scene, reward, solver, output_dir: Path) -> dict:
     from rich.console import Console
     from rich.table import Table
 
-    from fluidrl.log.rerun_log import RerunLogger, log_scene_frame
+    from fluidrl.scenes.record import RerunLogger, log_scene_frame
     from fluidrl.scenes import build_scene
     from fluidrl.scenes.evaluate import evaluate
 

@@ -22,7 +22,8 @@ def test_help_lists_each_command_on_one_line(tmp_path: Path) -> None:
     assert result.returncode == 0, result.stderr
     commands = [line.split(None, 1) for line in result.stdout.split("commands:\n")[1].split("\n\n")[0].splitlines()]
     assert commands == [["bench", "benchmark the solver: run time against error, table + JSON + PNG"],
-                        ["play", "run a scene under a controller: task metrics, frames/s, Rerun recording (+ MP4)"]]
+                        ["play", "run a scene under a controller: task metrics, frames/s, Rerun recording (+ MP4)"],
+                        ["train", "train a controller by TRPO and the autoencoder (Algorithm 1): checkpoints, curves, Rerun"]]
 
 
 def test_command_help_shows_overrides_and_config_groups(tmp_path: Path) -> None:

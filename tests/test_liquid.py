@@ -1,4 +1,4 @@
-"""Liquid with a free surface: validation cases 5, 6, 8 and 9 of ../shared/validation.md, liquid
+"""Liquid with a free surface: validation cases 5, 6, 8 and 9 of docs/validation.md, liquid
 jets with drains, the push-only coupling, periodic x, and what smoke must not pay for.
 
 References: Gibou, Fedkiw, Cheng & Kang 2002 (ghost-fluid Dirichlet surface); Batty, Bertails &
@@ -31,7 +31,7 @@ def _liquid(**changes) -> SolverConfig:
 # case 5: hydrostatic tank
 # ----------------------------------------------------------------------------------------------
 def test_hydrostatic_tank_stays_at_rest():
-    """validation.md case 5: a tank with a curved wall (a disk half buried in the floor, cut
+    """docs/validation.md case 5: a tank with a curved wall (a disk half buried in the floor, cut
     cells) and a flat surface at a height not aligned to the grid, 1000 steps, PCG tol 1e-8
     (the suite's default). Ghost-fluid p = 0 at the surface plus face weights make the linear
     hydrostatic pressure the exact discrete solution, so what is left is the solver's tolerance.
@@ -66,7 +66,7 @@ def test_hydrostatic_tank_stays_at_rest():
     BodySpec(shape="cross", density_ratio=0.5),
 ], ids=["disk", "box", "cross"])
 def test_floating_body_displaces_its_weight(body):
-    """validation.md case 6: a body released 0.2 x its half thickness off its equilibrium, at
+    """docs/validation.md case 6: a body released 0.2 x its half thickness off its equilibrium, at
     dx = 1/32 m (R = 8 dx for the disk), settles with its submerged area fraction equal to its
     density ratio (for the box: draft = ratio x side). Pass: within 0.02, the time average over
     the last 4 s of 8 s (the heave decays only by numerical dissipation)."""
@@ -77,7 +77,7 @@ def test_floating_body_displaces_its_weight(body):
 
 
 def test_neutral_body_in_liquid_stays_still():
-    """validation.md case 6: a neutral body (ratio 1) fully under the surface drifts
+    """docs/validation.md case 6: a neutral body (ratio 1) fully under the surface drifts
     <= 1e-6 sqrt(g R) over 500 steps: the per-axis masses balance the ghost-fluid pressure."""
     body = BodySpec(shape="ball", density_ratio=1.0, position=[2.43, 0.77])
     flow = FlowSpec(liquid=LiquidSpec(depth=1.6137), body=body)
@@ -96,7 +96,7 @@ def test_neutral_body_in_liquid_stays_still():
 # case 8: dam break
 # ----------------------------------------------------------------------------------------------
 def test_dam_break_converges_and_obeys_the_ritter_bound():
-    """validation.md case 8: a column a x 2a on a free-slip floor at 16, 24 and 32 cells across a.
+    """docs/validation.md case 8: a column a x 2a on a free-slip floor at 16, 24 and 32 cells across a.
     Pass: the front at t sqrt(g/a) = 2 converges (each refinement moves it less than the last,
     as a first-order method's O(dx) error must); the late front speed stays below Ritter's
     2 sqrt(g h0); the volume equals the initial one to 1e-9 (the correction) and the level set's
@@ -117,7 +117,7 @@ def test_dam_break_converges_and_obeys_the_ritter_bound():
 # case 9: stability with a liquid jet hammering the ball
 # ----------------------------------------------------------------------------------------------
 def test_liquid_jet_hammering_the_ball_at_five_times_cfl():
-    """validation.md case 9 with liquid: dt = 5x the advective CFL limit of the 5 m/s jet at
+    """docs/validation.md case 9 with liquid: dt = 5x the advective CFL limit of the 5 m/s jet at
     160 x 96, the jet at full speed sweeping under the ball, 10^4 steps, drains open. Pass: all
     fields finite; no liquid inside solids (no pressure unknown and no counted liquid where the
     open area is 0); liquid kinetic energy never above everything the flow was given (initial

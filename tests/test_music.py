@@ -181,7 +181,7 @@ def test_check_env():
 # ------------------------------------------------------------------------------------------------
 def test_scripted_baseline_plays():
     """8 seeded episodes (~40 s on 2 cores): the planner hits notes where a random controller
-    hits none (README's table: 20 episodes)."""
+    hits none (docs/results.md: 20 episodes)."""
     sc = make_scene("music", FAST, batch=8)
     ev = evaluate(sc, [scripted_controller(sc)], seed=0)
     hit_share = ev.summary["hit_share"][0]
@@ -189,6 +189,6 @@ def test_scripted_baseline_plays():
 
 
 HIT_BAR = 0.14
-"""The scripted baseline's bar, about half of what it measures: mean share of notes hit in their
+"""The scripted baseline's threshold, about half of what it measures: mean share of notes hit in their
 window over seeds 0-7 (measured 0.29 = 7 of 24 notes; seeds 0-19: 0.20; a random controller: 0,
 it drops the ball within ~0.6 s)."""

@@ -1,5 +1,5 @@
 """The two-way coupled rigid body: validation cases 6 (in smoke terms), 7 and 9 of
-../shared/validation.md, contacts, and what a scene without a body must not pay for.
+docs/validation.md, contacts, and what a scene without a body must not pay for.
 
 Physics references: Batty, Bertails & Bridson 2007 (variational coupling, per-axis masses);
 Lamb 1932, Hydrodynamics, sec. 92 (added mass of a circular cylinder = displaced fluid mass).
@@ -32,7 +32,7 @@ def _periodic_box(n=128, size=4.0, tol=1e-10):
 @pytest.mark.parametrize("shape", ["ball", "cross"])
 @pytest.mark.parametrize("buoyancy", ["hydrostatic", "reduced_gravity"])
 def test_neutral_body_stays_still(shape, buoyancy):
-    """validation.md case 6: a body of density ratio 1 in still fluid drifts <= 1e-6 sqrt(g R).
+    """docs/validation.md case 6: a body of density ratio 1 in still fluid drifts <= 1e-6 sqrt(g R).
 
     With buoyancy=hydrostatic the fluid carries the full hydrostatic pressure and the body is held
     only by the discrete balance of the per-axis masses (and the fractions' centroid as the arm)
@@ -74,7 +74,7 @@ def test_heavier_sinks_lighter_rises_with_added_mass(ratio, direction):
 # case 7: two-way coupling conservation, heavy and light bodies
 # ----------------------------------------------------------------------------------------------
 def test_projection_conserves_fluid_plus_body_momentum():
-    """validation.md case 7: in a doubly periodic box without gravity or contacts, the coupled
+    """docs/validation.md case 7: in a doubly periodic box without gravity or contacts, the coupled
     projection conserves fluid (face-weight sum) plus body (per-axis effective masses) momentum
     to <= 1e-8 relative. Both sums telescope exactly because w + s = 1 on every face, so only
     round-off remains. A random field, a moving, spinning cross."""
@@ -98,12 +98,12 @@ def test_projection_conserves_fluid_plus_body_momentum():
         rel = np.abs(after - before).max() / scale
         print(f"trial {trial}: momentum before {before}, after {after}, relative change {rel:.2e}")
         assert rel <= 1e-8
-        # validation.md case 2's bound: max |div u| <= 10 tol max |div u*|
+        # docs/validation.md case 2's bound: max |div u| <= 10 tol max |div u*|
         assert np.abs(sim.divergence()).max() <= 10 * 1e-6 * div_before
 
 
 def test_momentum_drift_over_whole_steps_is_reported():
-    """validation.md case 7, second part: over whole steps semi-Lagrangian advection and the
+    """docs/validation.md case 7, second part: over whole steps semi-Lagrangian advection and the
     re-rasterised body are not conservative. The drift over 100 steps of a ball crossing a
     periodic shear flow is reported; the bound checked is loose (a few per cent), as a guard
     against a coupling that leaks momentum wholesale."""
@@ -136,7 +136,7 @@ def test_impulsive_flow_gives_the_added_mass_response(ratio):
 
 
 def test_heavy_body_moves_ballistically():
-    """validation.md case 7: a body of ratio 1000 thrown through still air follows the parabola
+    """docs/validation.md case 7: a body of ratio 1000 thrown through still air follows the parabola
     of g (1 - 1/1000) (the trapezoidal position update is exact for constant acceleration); the
     fluid's added mass and drag act at the 1/1000 level. Pass: within 1 % of the displacement."""
     sim = BatchSolver(SolverConfig(), FlowSpec(body=BodySpec(density_ratio=1000.0, position=[1.0, 1.0],
@@ -300,7 +300,7 @@ def _board_clearance(sim, board):
 
 @pytest.mark.parametrize("shape", ["ball", "cross"])
 def test_stability_with_body_at_five_times_cfl(shape):
-    """validation.md case 9 with a body: dt = 5x the advective CFL limit of the 5 m/s jet at
+    """docs/validation.md case 9 with a body: dt = 5x the advective CFL limit of the 5 m/s jet at
     160 x 96, the jet at full speed sweeping and tilting under the body, with the ball games'
     guard-board (0.1 m thick, 1 m high) in the way, 10^4 steps: everything finite; fluid plus
     body energy (kinetic plus the net weight's potential, in the solver's effective masses)
@@ -449,7 +449,7 @@ def test_body_sealing_cells_against_a_wall_keeps_the_projection_exact():
     """A cross standing on a bar end seals the cells under that end (floor below, body on the
     other three faces). Their wall-side boundary carries no fluid flux, so J^T 1 != 0 and the
     closed box's system is not singular; projecting out the constant would leave a uniform
-    divergence behind. validation.md case 2's bound must still hold."""
+    divergence behind. docs/validation.md case 2's bound must still hold."""
     body = BodySpec(shape="cross", density_ratio=1.5, position=[2.5, 0.4])
     sim = BatchSolver(SolverConfig(pressure=PressureConfig(tol=1e-10)), FlowSpec(body=body), 1)
     assert sim.body_mass[0, 5] > 0.5

@@ -179,7 +179,8 @@ def test_vector_env_autoresets_finished_members() -> None:
         obs, _, term, trunc, info = env.step(np.zeros((3, 3), np.float32))
     assert trunc.all() and not term.any()
     assert info["_final_obs"].all()
-    assert all("episode_metrics" in i for i in info["final_info"])
+    assert info["final_info"]["_episode_metrics"].all()
+    assert info["final_info"]["episode_metrics"]["distance"].shape == (3,)
     assert (env.scene.step_index == 0).all()           # restarted
     np.testing.assert_allclose(obs["features"][:, 3:5], 0.0)   # at rest again
 
@@ -255,14 +256,15 @@ def test_intervals_are_students_t_and_wilsons() -> None:
 
 
 # ------------------------------------------------------------------------------------------------
-# the scripted baselines clear the bar: a majority of 20 seeded episodes within 0.3 m
+# the scripted balance controllers meet the success criterion of docs/scenes.md: a majority of
+# 20 seeded episodes within scene.success_distance = 0.3 m of c* over the last half
 # ------------------------------------------------------------------------------------------------
 SCRIPTED_BAR = {
     # variant: (episodes of 20 under scene.success_distance at least, measured on seeds 0..19)
     "balance_liquid_ball": (11, "18/20, mean 0.252 m"),
     "balance_smoke_ball": (11, "20/20, mean 0.186 m (viscous smoke, nu = 0.05: see the YAML)"),
     "balance_smoke_cross": (11, "20/20, mean 0.149 m (ditto)"),
-    # NOT the bar: 5/20 in the bench run of the README (2 threads), 7/20 with one thread,
+    # below that majority: 5/20 in the bench run of docs/results.md (2 threads), 7/20 with one thread,
     # 11/20 in the tuning run; a liquid + cross run is chaotic enough that round-off (threads, a
     # freshly compiled or a cached kernel) moves episodes across 0.3 m. Random: 0/20.
     "balance_liquid_cross": (3, "5/20, mean 0.326 m"),
@@ -281,6 +283,6 @@ def test_scripted_balance_keeps_the_body_at_the_target(name: str) -> None:
     bar, measured = SCRIPTED_BAR[name]
     print(f"{name}: {wins:.0f}/20 under 0.3 m, mean distance {ev.line(['distance'])} (measured before: {measured})")
     assert wins >= bar
-    # and the random controller does not: the bar is about control, not the initial state
+    # and the random controller does not: success comes from control, not from the initial state
     rnd = evaluate(make_scene(name, ["scene.steps=100"], batch=4), [random_controller(0)], seed=0)
     assert rnd.summary["distance"][0] > 0.3

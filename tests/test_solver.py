@@ -167,7 +167,7 @@ def test_multigrid_preconditioner_is_symmetric(precision, rtol, kind):
 @pytest.mark.parametrize("method", ["mgpcg", "mic0pcg"])
 @pytest.mark.parametrize("kind", ["closed", "open", "periodic"])
 def test_projection_removes_divergence_and_energy(method, kind):
-    """validation.md case 2: a random divergent field around a cut-cell disk. Bounds:
+    """docs/validation.md case 2: a random divergent field around a cut-cell disk. Bounds:
     max |div u| <= 10 tol max |div u*| (tol 1e-8), a second projection changes u by <= 1e-10
     relative (for that, the first must converge further: tol 1e-12), energy never increases."""
     for tol, check in ((1e-8, "divergence"), (1e-12, "idempotent")):

@@ -1,4 +1,4 @@
-"""Validation cases 1, 3, 4 and 9 (no body) of ../shared/validation.md, at the resolutions their
+"""Validation cases 1, 3, 4 and 9 (no body) of docs/validation.md, at the resolutions their
 bounds name. Each test cites its reference; bounds come from the method's known order/error."""
 
 from __future__ import annotations
@@ -68,7 +68,7 @@ def test_taylor_green_maccormack_second_order_and_energy():
 
 def test_taylor_green_semi_lagrangian_first_order():
     """Linear semi-Lagrangian: fitted L2 order >= 0.9; its energy ratio is reported (its numerical
-    viscosity is comparable to nu = 0.01 here, validation.md)."""
+    viscosity is comparable to nu = 0.01 here, docs/validation.md)."""
     ns = (32, 64, 128, 256)
     runs = [cases.taylor_green(SEMI_LAGRANGIAN, n) for n in ns]
     order = _fitted_order(ns, [r["l2"] for r in runs])
@@ -105,7 +105,7 @@ def _drive_hard(sim, k, dt):
 
 @pytest.mark.parametrize("top", ["open", "wall"])
 def test_stability_at_five_times_cfl_with_jets_at_full_speed(top):
-    """validation.md case 9 without a body: dt = 5x the advective CFL limit of a 5 m/s jet on the
+    """docs/validation.md case 9 without a body: dt = 5x the advective CFL limit of a 5 m/s jet on the
     160 x 96 scene, the jet at full speed, moving and tilting +-60 degrees for 10^4 steps: all
     fields finite and the kinetic energy never above the initial plus what the jet injected.
 

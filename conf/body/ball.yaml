@@ -8,7 +8,7 @@ defaults:
 
 shape: ball
 radius: 0.25          # m. Not in the paper: 8 cells at 160 x 96 (dx = 1/32 m), the resolution at which
-                      # the Archimedes and added-mass checks hold to 2-3 % (validation.md case 6 names
+                      # the Archimedes and added-mass checks hold to 2-3 % (docs/validation.md case 6 names
                       # R >= 8 dx); about two jet diameters (r_jet = 0.12 m), so one jet can hold it up
 density_ratio: 1.5    # d_r / d_f, paper Table 2
 restitution: 0.5      # not in the paper: a ball that bounces visibly but settles within a few hops

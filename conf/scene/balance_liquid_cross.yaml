@@ -12,7 +12,7 @@ scene:
   body:                       # not in the paper (it gives no cross geometry): a shorter, wider cross than
     arm_length: 0.3           # conf/body/cross.yaml (0.4 x 0.16 m) for the liquid only; the liquid jet lifts the
     arm_width: 0.24           # default cross only to ~1.2 m and the scripted controller misses c* by 0.50 m (0/10);
-                              # this one (bar as wide as the jet) gets 0.30 m, 11/20 (findings2). Area 0.23 m^2, as before
+                              # this one (bar as wide as the jet) gets 0.30 m, 11/20 (docs/baselines.md); area 0.23 m^2, as the default
   drains:                     # liquid only; not in the paper: floor drains at the walls keep the tank from filling
     - {x0: 0.0, y0: 0.0, x1: 0.6, y1: 0.07, name: drain_left}
     - {x0: 4.4, y0: 0.0, x1: 5.0, y1: 0.07, name: drain_right}

@@ -22,4 +22,4 @@ solver:
   viscosity:
     nu: 0.05                  # m^2/s; NOT in the paper (its fluid is inviscid, nu = 0): without it the closed box's
                               # recirculation throws the ball sideways within ~2 s and no scripted controller tried
-                              # (~40 configs) holds it; nu 0.02-0.03 gives 3/10, 0.05 gives 10/10 (findings2)
+                              # (~40 configs) holds it; nu 0.02-0.03 gives 3/10, 0.05 gives 10/10 (docs/baselines.md)

@@ -11,7 +11,7 @@ ny: 96                     # cells in y
 width: 5.0                 # domain width W, m; width/nx must equal height/ny (square cells)
 height: 3.0                # domain height H, m
 dt: 0.02                   # time step, s (one env step)
-advection: semi_lagrangian  # semi_lagrangian (RK2 backtrace, bilinear) | maccormack (second order); SL is the smoke-jet Pareto pick (README)
+advection: semi_lagrangian  # semi_lagrangian (RK2 backtrace, bilinear) | maccormack (second order); SL is the smoke-jet Pareto pick (docs/results.md)
 maccormack_clamp: true     # clamp MacCormack to the values around the backtraced point (Selle et al. 2008)
 pressure_split: trapezoidal  # trapezoidal: half the last pressure gradient before advection, half after (2nd order) | plain
 precision: float64         # field precision: float64 | float32 (CG vectors are always float64)

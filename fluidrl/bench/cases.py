@@ -1,4 +1,4 @@
-"""Validation and benchmark problems (``../shared/validation.md``), shared by the tests and the bench.
+"""Validation and benchmark problems (``docs/validation.md``), used by the tests and the bench.
 
 Each function builds its problem from a base :class:`SolverConfig` (whose numerical choices it
 keeps: advection scheme, pressure solver and tolerance, precision) and returns the measured
@@ -19,20 +19,18 @@ from fluidrl.solver import BatchSolver, Boundary, FlowSpec, JetSpec, SolverConfi
 from fluidrl.solver.solver import advect_passive
 from fluidrl.solver.spec import BodySpec, Box, LiquidSpec
 
-REFERENCE_DIR = Path(__file__).resolve().parents[2].parent / "shared" / "reference"
+DATA_DIR = Path(__file__).resolve().parent / "data"
+"""Reference tables shipped with the package (``fluidrl/bench/data``), each citing its source in its
+first line."""
 
 
-def reference_dir() -> Path:
-    """``../shared/reference`` beside the repository (or $FLUIDRL_REFERENCE_DIR)."""
-    import os
-
-    env = os.environ.get("FLUIDRL_REFERENCE_DIR")
-    candidates = [Path(env)] if env else []
-    candidates += [Path.cwd().parent / "shared" / "reference", REFERENCE_DIR]
-    for c in candidates:
-        if (c / "ghia1982_u_vertical_centerline_re100_re400.csv").exists():
-            return c
-    raise FileNotFoundError("Ghia et al. reference data not found: set FLUIDRL_REFERENCE_DIR to ../shared/reference")
+def reference_table(name: str) -> np.ndarray:
+    """A CSV table of ``fluidrl/bench/data``: its numeric rows (the ``#`` source line and the column
+    header are skipped)."""
+    path = DATA_DIR / name
+    with open(path) as fh:
+        rows = list(csv.reader(line for line in fh if not line.startswith("#")))[1:]
+    return np.array([[float(x) for x in r] for r in rows])
 
 
 # ----------------------------------------------------------------------------------------------
@@ -99,14 +97,11 @@ def taylor_green(base: SolverConfig, n: int, nu: float = 0.01, t_end: float = 2.
 # ----------------------------------------------------------------------------------------------
 def ghia_reference(re: int):
     """Ghia, Ghia & Shin 1982 (J. Comput. Phys. 48:387) Tables I-II: (y, u(0.5, y)), (x, v(x, 0.5)).
-    The Re = 400 point v(0.9063) is excluded (suspected misprint, see validation.md)."""
+    The Re = 400 point v(0.9063) is excluded (a suspected misprint, see ``docs/validation.md``)."""
     col = {100: 1, 400: 2}[re]
     out = []
     for name in ("ghia1982_u_vertical_centerline_re100_re400.csv", "ghia1982_v_horizontal_centerline_re100_re400.csv"):
-        with open(reference_dir() / name) as fh:
-            rows = [r for r in csv.reader(line for line in fh if not line.startswith("#"))][1:]
-        data = np.array([[float(x) for x in r] for r in rows])
-        out.append(data[:, [0, col]])
+        out.append(reference_table(name)[:, [0, col]])
     u_ref, v_ref = out
     if re == 400:
         v_ref = v_ref[~np.isclose(v_ref[:, 0], 0.9063)]
@@ -276,7 +271,7 @@ def submerged_fraction(sim: BatchSolver, level: float, member: int = 0, samples:
 
 def floating_body(base: SolverConfig, body: BodySpec, depth: float = 0.7, width: float = 2.5, height: float = 1.5,
                   offset: float = 0.2, t_end: float = 8.0, t_average: float = 4.0):
-    """validation.md case 6: ``body`` released ``offset`` x its half thickness above its
+    """Validation case 6: ``body`` released ``offset`` x its half thickness above its
     Archimedes equilibrium in a tank of still liquid ``depth`` m deep. The heave and the waves it
     radiates decay slowly (the solver's dissipation is numerical only), so the equilibrium is
     the time average over the last ``t_average`` s of the submerged area fraction, each sample
@@ -313,7 +308,7 @@ def front_position(row: np.ndarray, dx: float) -> float:
 
 def dam_break(base: SolverConfig, cells: int, a: float = 0.25, t_scaled=(1.0, 1.5, 2.0, 2.5), cfl: float = 0.5,
               volume_correction: bool = True):
-    """validation.md case 8: a liquid column a wide and 2a high at the left wall of a free-slip
+    """Validation case 8: a liquid column a wide and 2a high at the left wall of a free-slip
     tank 5a x 2.5a, with ``cells`` cells across a. Returns the front position x / a at the scaled
     times t sqrt(g / a) in ``t_scaled``, the front speeds between them (m/s), the level set's own
     volume drift (the correction it needed, relative), the volume error, and the wall time."""

@@ -1,6 +1,6 @@
 """The ``scenes`` bench case: env-steps/s of each scene's batched vector environment and, in full
 mode, the evaluation table of the random and the scripted controllers (20 seeded episodes each,
-means with 95 % intervals), the figures the README's scene table quotes.
+means with 95 % intervals), the figures the scene table of docs/results.md quotes.
 
 Throughput is measured as the other cases do: the single environment and the batch alternate
 window by window and the ratio is the median of the pairs' ratios. The controller is random
@@ -22,7 +22,7 @@ from fluidrl.scenes.scripted import scripted_controller
 
 TASK_METRICS = {"balance": ("distance", "success"), "winwin": ("crossings", "fell"), "zerosum": ("rally", "crossings"),
                 "music": ("hit_share", "fell")}
-"""The headline task metrics of each scene kind (the README table's columns)."""
+"""The headline task metrics of each scene kind (the columns of docs/results.md's scene table)."""
 
 
 def _window(env: FluidVectorEnv, steps: int, rng) -> float:

@@ -164,7 +164,7 @@ def _case_cavity(re):
                            "method": method, "error": r["max_error"], "time": r["seconds_per_sim_second"],
                            "t_steady": r["t_steady"]}
                     if adv == "semi_lagrangian":
-                        # numerical viscosity of linear SL ~ U dx / 4 (validation.md): effective Reynolds number
+                        # numerical viscosity of linear SL ~ U dx / 4 (docs/validation.md): effective Reynolds number
                         row["effective_re"] = 1.0 / (1.0 / re + 0.25 / n)
                     rows.append(row)
         _orders(rows)
@@ -233,7 +233,8 @@ def _case_smoke_jet(bench, solver, out, full):
 
 
 def _record(solver: SolverConfig, out: Path, flow=None, name: str = "smoke_jet", steps: int = 150) -> None:
-    from fluidrl.log.rerun_log import RerunLogger, log_solver_frame
+    from fluidrl.log.rerun_log import RerunLogger
+    from fluidrl.solver.record import log_solver_frame
 
     sim = BatchSolver(solver, flow if flow is not None else cases.smoke_jet_flow(), 1)
     with RerunLogger(out / f"{name}.rrd", application_id="fluidrl_bench") as log:

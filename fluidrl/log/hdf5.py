@@ -68,3 +68,43 @@ def read_h5(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], dict[str, A
         f.visititems(visit)
         attrs = {name: value.item() if isinstance(value, np.generic) else value for name, value in f.attrs.items()}
     return arrays, attrs
+
+
+class ArrayAppender:
+    """One growing, chunked, gzip-compressed dataset in an HDF5 file (datasets of sampled fields).
+
+    Rows are appended along axis 0 into ``<path>.tmp``; :meth:`close` renames it to ``path``, so a
+    complete file appears only at the end and a crash leaves the temporary file, never a truncated
+    file under the final name.
+
+    Args:
+        path: the final ``.h5`` file.
+        name: the dataset's name.
+        attrs: root attributes (the config that made the data, units).
+    """
+
+    def __init__(self, path: str | os.PathLike, name: str, attrs: Mapping[str, Any] | None = None):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.tmp = self.path.with_name(self.path.name + ".tmp")
+        self.name = name
+        self._file = h5py.File(self.tmp, "w")
+        for key, value in (attrs or {}).items():
+            self._file.attrs[key] = value
+        self._data: h5py.Dataset | None = None
+
+    def append(self, rows: np.ndarray) -> None:
+        rows = np.asarray(rows)
+        if self._data is None:
+            self._data = self._file.create_dataset(self.name, shape=(0, *rows.shape[1:]), maxshape=(None, *rows.shape[1:]),
+                                                   dtype=rows.dtype, chunks=(min(64, max(1, len(rows))), *rows.shape[1:]),
+                                                   compression="gzip", compression_opts=4, shuffle=True)
+        n = self._data.shape[0]
+        self._data.resize(n + len(rows), axis=0)
+        self._data[n:] = rows
+
+    def close(self) -> Path:
+        if self._file.id.valid:
+            self._file.close()
+            os.replace(self.tmp, self.path)
+        return self.path

@@ -93,7 +93,7 @@ class ZeroSumConfig(BallGameConfig):
 
 
 # ----------------------------------------------------------------------------------------------
-# the scripted players' gains (privileged state; the bar a learned controller has to clear)
+# the scripted players' gains (privileged state; the reference a learned controller is measured against)
 # ----------------------------------------------------------------------------------------------
 @dataclass
 class WinWinScript:

@@ -25,6 +25,8 @@ from fluidrl.solver.config import ConfigError, _check
 from fluidrl.solver.spec import SIDES, BodySpec, Boundary, Box, FlowSpec, LiquidSpec
 
 FLUIDS = ("smoke", "liquid")
+UNSEEDED_TAG = 0x5EED
+"""Entropy tag of the generators of members never reset with a seed (disjoint from int seeds)."""
 OBSERVATIONS = ("field", "low_dim")
 
 
@@ -133,7 +135,9 @@ class Scene:
         self.jet_state = np.zeros((batch, J, 4))
         self.jet_on = np.zeros((batch, J))
         self.step_index = np.zeros(batch, dtype=np.int64)
-        self.rngs = [np.random.default_rng(k) for k in range(batch)]
+        # Tagged seeds: a member that is never given a seed cannot replay an evaluation episode,
+        # which starts from default_rng(<int>) (``fluidrl.scenes.evaluate``).
+        self.rngs = [np.random.default_rng([UNSEEDED_TAG, k]) for k in range(batch)]
         self._touched = np.zeros_like(self.sim.contact_touched)
         self.targets = self.flow.contact_targets
         self.done = np.zeros(batch, dtype=bool)

@@ -57,7 +57,23 @@ def idle_controller(obs: dict, scene: Scene, agent: int) -> np.ndarray:
 
 
 def _take(obs: dict, b) -> dict:
-    return {k: v[b] for k, v in obs.items()}
+    """Member b's observation, copied: the arrays it comes from are overwritten by an autoreset."""
+    return {k: np.array(v[b]) for k, v in obs.items()}
+
+
+def check_action(action, batch: int | None) -> np.ndarray:
+    """The action as float64 of shape (3,) or (batch, 3), or a ValueError saying what is wrong."""
+    shape = (3,) if batch is None else (batch, 3)
+    try:
+        a = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"action must be an array of shape {shape} in [-1, 1], got {type(action).__name__}") from None
+    if a.shape != shape:
+        raise ValueError(f"action must have shape {shape}, got {a.shape}")
+    if not np.isfinite(a).all():
+        bad = np.argwhere(~np.isfinite(a))[0]
+        raise ValueError(f"action must be finite, got {a[tuple(bad)]} at index {tuple(int(i) for i in bad)}: {a.tolist()}")
+    return a
 
 
 class _Stepper:
@@ -73,7 +89,7 @@ class _Stepper:
 
     def world_action(self, action: np.ndarray) -> np.ndarray:
         sc = self.scene
-        a = np.asarray(action, dtype=np.float64).reshape(sc.batch, 3)
+        a = check_action(action, sc.batch)
         if sc.n_agents == 1:
             return a[:, None, :]
         other = self.opponent(sc.observe(1), sc, 1)
@@ -109,6 +125,7 @@ class FluidEnv(gym.Env):
         self.action_space = ACTION_SPACE
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": round(1.0 / scene.dt)}
+        self._needs_reset = True
 
     def set_opponent(self, opponent: Controller) -> None:
         """The right player's controller (e.g. the learner itself, for self-play)."""
@@ -119,10 +136,14 @@ class FluidEnv(gym.Env):
         if seed is None:
             seed = int(self.np_random.integers(2**31))
         self.scene.reset([0], [seed])
+        self._needs_reset = False
         return _take(self.scene.observe(0), 0), {}
 
     def step(self, action):
-        res = self.scene.step(self._stepper.world_action(action))
+        if self._needs_reset:
+            raise RuntimeError("FluidEnv.step called on a finished episode (or before reset): call reset() first")
+        res = self.scene.step(self._stepper.world_action(check_action(action, None)[None]))
+        self._needs_reset = bool(res.terminated[0] or res.truncated[0])
         obs = _take(self.scene.observe(0), 0)
         info = self._stepper.infos(res, [0])[0]
         return obs, float(res.reward[0, 0]), bool(res.terminated[0]), bool(res.truncated[0]), info
@@ -138,9 +159,12 @@ class FluidEnv(gym.Env):
 class FluidVectorEnv(VectorEnv):
     """B simulations of a scene stepped together: one batched solver call per step.
 
-    Autoreset is SAME_STEP: when an episode ends, ``infos["final_obs"]`` and
-    ``infos["final_info"]`` (with ``episode_metrics``) hold its last observation and info, masked
-    by ``infos["_final_obs"]``, and the returned observation is that of the new episode.
+    Autoreset is SAME_STEP, and ``infos`` has gymnasium 1.x's vector layout (as
+    ``VectorEnv._add_info`` builds it): ``infos["reward_<term>"]`` and each event of the step are
+    (B,) arrays with a ``_<key>`` mask; when an episode ends, ``infos["final_obs"]`` (an object
+    array of the ended members' own observation dicts, copies) and ``infos["final_info"]`` (a dict of
+    arrays, ``episode_metrics`` among them) are masked by ``_final_obs`` / ``_final_info``, and the
+    returned observation is that of the new episode.
     """
 
     metadata: ClassVar[dict] = {"render_modes": [], "autoreset_mode": AutoresetMode.SAME_STEP}
@@ -172,17 +196,17 @@ class FluidVectorEnv(VectorEnv):
         sc = self.scene
         res = sc.step(self._stepper.world_action(actions))
         done = res.terminated | res.truncated
-        infos: dict[str, Any] = {f"reward_{k}": v[:, 0].copy() for k, v in res.terms.items()}
         obs = sc.observe(0)
+        infos: dict[str, Any] = {}
+        step_infos = self._stepper.infos(res, range(self.num_envs))
         if done.any():
             ended = np.flatnonzero(done)
-            infos["final_obs"] = np.array([_take(obs, b) if done[b] else None for b in range(self.num_envs)], dtype=object)
-            finals = self._stepper.infos(res, range(self.num_envs))
-            infos["final_info"] = np.array([finals[b] if done[b] else None for b in range(self.num_envs)], dtype=object)
-            infos["_final_obs"] = done.copy()
-            infos["_final_info"] = done.copy()
+            for b in ended:
+                infos = self._add_info(infos, {"final_obs": _take(obs, b), "final_info": step_infos[b]}, int(b))
             sc.reset(ended)
             fresh = sc.observe(0)
             for k in obs:
                 obs[k][ended] = fresh[k][ended]
+        for b in range(self.num_envs):
+            infos = self._add_info(infos, {k: v for k, v in step_infos[b].items() if k != "episode_metrics"}, b)
         return obs, res.reward[:, 0].copy(), res.terminated.copy(), res.truncated.copy(), infos

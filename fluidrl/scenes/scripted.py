@@ -1,5 +1,5 @@
 """The scripted baselines as controllers: each scene's ``scripted_action`` (privileged state: it
-reads the body and the jets directly), the bar a learned controller has to clear."""
+reads the body and the jets directly), the reference a learned controller is measured against."""
 
 from __future__ import annotations
 

@@ -161,7 +161,7 @@ GAINS = {
     # 18/20 of seeds 0..19 under 0.3 m, mean 0.252 m (the scene of conf/scene/balance_liquid_ball.yaml).
     # The tighter jet tracking (wn_x 30 instead of 20) is what lifted it from 13/20.
     "liquid_ball": _LIQUID,
-    # 11/20, mean 0.299 m: the bar only just (hovers ~0.25 m low); with the shorter, wider cross of its YAML
+    # 11/20, mean 0.299 m: a bare majority (hovers ~0.25 m low); with the shorter, wider cross of its YAML
     "liquid_cross": dataclasses.replace(_LIQUID, wn_x=40.0, aim_offset_x=0.15, aim_offset_v=0.15, offset_lim=0.2),
     # 20/20, mean 0.186 m, but only with solver.viscosity.nu = 0.05 (NOT in the paper; see the YAML).
     # Inviscid: 0/10 in every configuration tried

@@ -1,6 +1,6 @@
 """The scripted music player: a privileged-state planner for ``fluidrl.scenes.music``.
 
-It reads the ball, the jet and the sheet directly (the bar a learned controller has to clear)
+It reads the ball, the jet and the sheet directly (the reference a learned controller is measured against)
 and plays each note in three phases, per batch member:
 
 - carry: hold the ball at ``hold_height`` on the jet (fire while a height-and-speed law says

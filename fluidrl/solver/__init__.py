@@ -21,8 +21,7 @@ import hashlib
 import os
 from pathlib import Path
 
-# Spin-waiting worker threads cut the ~100 us cost of starting a parallel region (see the brief).
-os.environ.setdefault("OMP_WAIT_POLICY", "ACTIVE")
+import fluidrl.runtime  # noqa: F401,E402  (the process's OpenMP wait policy, set before numba loads a runtime)
 
 
 def _kernel_cache_dir() -> str:

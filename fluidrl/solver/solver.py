@@ -9,6 +9,7 @@ variational pressure projection with face weights. Which stages run is decided o
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numba
@@ -592,9 +593,10 @@ class BatchSolver:
                           self.step_count, self.flow.name, path)
 
     def dump_state(self, path: Path, reason: str = "") -> Path:
-        """Write every state array (with ghosts) and the configuration to an HDF5 file, atomically."""
-        from fluidrl.log.hdf5 import write_h5
+        """Write every state array (with ghosts) and the configuration to an HDF5 file, atomically.
 
+        One dataset per array and the scene, step, time, reason and configuration as root
+        attributes; ``fluidrl.log.hdf5.read_h5`` (or plain h5py) reads it back."""
         arrays = {"u_face": self._u, "v_face": self._v, "pressure_q": self._q, "wx": self._wx, "wy": self._wy,
                   "jet_position": self.jet_position, "jet_tilt": self.jet_tilt, "jet_on": self.jet_on,
                   "kinetic_energy": self.kinetic_energy}
@@ -606,8 +608,7 @@ class BatchSolver:
             arrays.update(body_state=self.body_state, body_force=self.body_force, body_sx=self._sx, body_sy=self._sy)
         attrs = {"scene": self.flow.name, "step": self.step_count, "time": self.time, "reason": reason,
                  "config": repr(self.config), "flow": repr(self.flow)}
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        return write_h5(Path(path), arrays, attrs)
+        return _write_h5_atomically(Path(path), arrays, attrs)
 
     # ------------------------------------------------------------------------------------------
     # fields
@@ -847,3 +848,26 @@ def advect_passive(field: np.ndarray, u: np.ndarray, v: np.ndarray, dt: float, d
             ak.advect_semi_lagrangian(c, uu, vv, c_new, c_min, c_max, 2, nx, ny, dt, dx, *args, False)
         c, c_new = c_new, c
     return c[1:-1, 1:-1].copy()
+
+
+def _write_h5_atomically(path: Path, arrays: dict, attrs: dict) -> Path:
+    """Write ``arrays`` (dataset name -> array) and root ``attrs`` to ``path`` through a temporary
+    file in the same directory renamed over it, so a crash leaves no half-written dump."""
+    import tempfile
+
+    import h5py  # imported on first use: only a blow-up (or an explicit dump) needs it
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as f:
+            for name, array in arrays.items():
+                f.create_dataset(name, data=np.asarray(array))
+            for name, value in attrs.items():
+                f.attrs[name] = value
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+    return path

@@ -1,0 +1,36 @@
+# fluidrl train: Algorithm 1 on a scene. The top-level keys besides the groups equal the fields of
+# fluidrl.rl.config.TrainConfig: `fluidrl train scene=balance_smoke_cross policy=mlp seed=1`.
+# With no overrides: balance (smoke, ball) with the field policy on a budget that ends within
+# ~15 minutes on 2 cores.
+defaults:
+  - solver: default
+  - reward: balance
+  - scene: balance_smoke_ball   # a scene sets its reward (and solver=liquid for a liquid) itself
+  - policy: default
+  - algo: trpo
+  - _self_
+  - override hydra/output: fluidrl
+
+solver:
+  nx: 80                    # not in the paper (160 x 96): the training grid, dx = 1/16 m; a step costs ~1/5 of the
+  ny: 48                    # paper grid's, and the scripted balance baseline holds the ball on it as on the paper's
+                            # (mean distance 0.18 m, 8/8 episodes); solver.nx=160 solver.ny=96 trains on Table 2's grid
+
+algo:
+  iterations: 110           # ~7 s an iteration of 16 x 500 samples on 2 cores at 80 x 48: ~14 min (docs/training.md)
+
+seed: 0                     # networks, action noise and training episodes
+eval_every: 10              # evaluate every k iterations (and after the last)
+eval_episodes: 20           # the evaluation protocol: 20 seeded episodes, the mean action
+eval_seed: 0                # evaluation episode k starts from seed eval_seed + k (training seeds are >= 2^31)
+record_every: 5             # steps between recorded frames of the evaluation episode (episodes/eval_<k>.rrd)
+torch_threads: 0            # torch's threads (0: all cores); solver.threads sets numba's
+save_fields: false          # write the sampled fields (the autoencoder's data) to fields.h5
+pretrain: ""                # an HDF5 file of fields (save_fields=true) to pre-train the autoencoder on
+pretrain_steps: 1000
+resume: ""                  # a run directory to continue (give the same overrides as that run)
+progress: true
+
+hydra:
+  job:
+    name: train

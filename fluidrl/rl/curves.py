@@ -1,0 +1,47 @@
+"""The learning-curve PNG of a run: the training return per iteration and the evaluations with
+their 95 % intervals, against samples."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+
+def plot_learning_curve(history: list[dict[str, float]], path: Path, title: str, metric: str = "distance") -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    samples = np.array([r["samples"] for r in history])
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    ax = axes[0]
+    ax.plot(samples, [r.get("rollout/return", np.nan) for r in history], lw=1, color="0.6", label="training episodes")
+    ev = [r for r in history if "eval/return" in r]
+    if ev:
+        x = np.array([r["samples"] for r in ev])
+        ax.errorbar(x, [r["eval/return"] for r in ev],
+                    yerr=[[r["eval/return"] - r["eval/return_low"] for r in ev], [r["eval/return_high"] - r["eval/return"] for r in ev]],
+                    fmt="o-", ms=3, capsize=2, label="evaluation (mean action, 95 %)")
+    ax.set_xlabel("samples")
+    ax.set_ylabel("episode return")
+    ax.legend(fontsize=8)
+    ax = axes[1]
+    key = f"eval/{metric}"
+    if ev and key in ev[0]:
+        ax.errorbar(x, [r[key] for r in ev], yerr=[[r[key] - r[f"{key}_low"] for r in ev], [r[f"{key}_high"] - r[key] for r in ev]],
+                    fmt="o-", ms=3, capsize=2, color="C1")
+        ax.set_ylabel(f"evaluation {metric}")
+    else:
+        ax.plot(samples, [r.get(f"rollout/{metric}", np.nan) for r in history], color="C1")
+        ax.set_ylabel(f"training {metric}")
+    ax.set_xlabel("samples")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)
+    return path

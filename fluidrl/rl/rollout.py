@@ -1,0 +1,101 @@
+"""Sampling T trajectories of N steps from a gymnasium vector environment (Algorithm 1 line 3).
+
+Works with any ``gymnasium.vector.VectorEnv`` whose autoreset mode is SAME_STEP and whose
+observations are dicts (``features`` and, for a field policy, ``field``): on the step an episode
+ends, its true last observation comes from ``infos["final_obs"]`` and is what the value bootstrap
+of a truncated episode reads.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+
+from fluidrl.rl.networks import Policy, to_tensors
+
+
+@dataclass
+class Rollout:
+    """Time-major samples, (N, T, ...)."""
+
+    obs: dict[str, np.ndarray]
+    actions: np.ndarray
+    """The unclipped Gaussian samples (their log-probabilities are the policy's)."""
+    mean: np.ndarray
+    log_std: np.ndarray
+    """The sampling distribution, (N, T, A) each."""
+    rewards: np.ndarray
+    values: np.ndarray
+    next_values: np.ndarray
+    """V of the state each step reached (the final observation where an episode ended)."""
+    terminated: np.ndarray
+    ended: np.ndarray
+    terms: dict[str, np.ndarray] = field(default_factory=dict)
+    """Per reward term, (N, T)."""
+    episodes: list[dict[str, float]] = field(default_factory=list)
+    """Metrics of the episodes that ended during the rollout (``final_info``)."""
+
+    @property
+    def size(self) -> int:
+        return int(self.rewards.size)
+
+
+def _values(policy: Policy, obs: dict[str, np.ndarray], chunk: int = 4096) -> np.ndarray:
+    n = len(obs["features"])
+    out = np.empty(n)
+    with torch.no_grad():
+        for a in range(0, n, chunk):
+            part = {k: v[a:a + chunk] for k, v in obs.items()}
+            out[a:a + chunk] = policy.value_of_latent(policy.latent(to_tensors(part))).numpy()
+    return out
+
+
+def collect(env, policy: Policy, steps: int, seeds: list[int], generator: torch.Generator) -> Rollout:
+    """Reset every member from its seed, then step ``steps`` times with sampled actions.
+
+    The values V(s_t) are computed after the last step, in one batched pass: the parameters do
+    not change during a rollout, so they are the sampling-time values, at a fraction of the cost
+    of a pass per step.
+    """
+    obs, _ = env.reset(seed=seeds)
+    T = env.num_envs
+    store = {k: np.empty((steps, *v.shape), dtype=np.float32) for k, v in obs.items()}
+    A = env.single_action_space.shape[0]
+    actions, means = np.empty((steps, T, A), np.float32), np.empty((steps, T, A), np.float32)
+    log_stds = np.empty((steps, T, A), np.float32)
+    rewards = np.empty((steps, T))
+    terminated, ended = np.zeros((steps, T)), np.zeros((steps, T))
+    terms: dict[str, np.ndarray] = {}
+    episodes: list[dict[str, float]] = []
+    finals: list[tuple[int, int, dict]] = []
+    for t in range(steps):
+        for k, v in obs.items():
+            store[k][t] = v
+        with torch.no_grad():
+            mean, log_std = policy(to_tensors(obs))
+            a = mean + log_std.exp() * torch.randn(mean.shape, generator=generator)
+        actions[t], means[t], log_stds[t] = a.numpy(), mean.numpy(), log_std.detach().numpy()
+        obs, r, term, trunc, infos = env.step(np.clip(actions[t], -1.0, 1.0))
+        rewards[t], terminated[t], ended[t] = r, term, term | trunc
+        for k, v in infos.items():
+            if k.startswith("reward_"):
+                terms.setdefault(k[7:], np.zeros((steps, T)))[t] = v
+        if "final_obs" in infos:
+            for b in np.flatnonzero(infos["_final_obs"]):
+                finals.append((t, int(b), infos["final_obs"][b]))
+            fi = infos["final_info"]
+            if "episode_metrics" in fi:
+                em = fi["episode_metrics"]
+                for b in np.flatnonzero(fi["_episode_metrics"]):
+                    episodes.append({k: float(v[b]) for k, v in em.items() if not k.startswith("_")})
+    values = _values(policy, {k: v.reshape(-1, *v.shape[2:]) for k, v in store.items()}).reshape(steps, T)
+    next_values = np.empty_like(values)
+    next_values[:-1] = values[1:]
+    next_values[-1] = _values(policy, obs)
+    if finals:   # where an episode ended, the value of its own last state, not the next episode's first
+        v_final = _values(policy, {k: np.stack([f[2][k] for f in finals]) for k in obs})
+        for (t, b, _), v in zip(finals, v_final, strict=True):
+            next_values[t, b] = v
+    return Rollout(store, actions, means, log_stds, rewards, values, next_values, terminated, ended, terms, episodes)

@@ -1,0 +1,328 @@
+"""Algorithm 1: sample T trajectories, update the autoencoder on Eq. 3, update theta by TRPO,
+adapt the trust region; evaluate, log and checkpoint.
+
+The trainer sees the scene only through gymnasium's vector-env API and an ``evaluate`` callable
+(the scene's protocol, built by ``fluidrl.app``), so it trains on any such environment.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from fluidrl.rl.checkpoint import check_meta, load, save_atomic
+from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
+from fluidrl.rl.networks import Policy, RunningNorm, to_tensors
+from fluidrl.rl.rollout import Rollout, collect
+from fluidrl.rl.trpo import TrpoBatch, gae, trpo_step
+
+TRAIN_SEED_OFFSET = 2**31
+"""Training episodes start from seeds >= 2^31; evaluation seeds are below (disjoint)."""
+
+Evaluator = Callable[[Callable[[dict], np.ndarray], int], dict]
+"""``evaluate(act, iteration)`` -> {metric: (mean, low, high)}: the scene's protocol with the
+deterministic controller ``act(obs) -> (B, A)``."""
+
+
+def episode_seeds(seed: int, iteration: int, n: int) -> list[int]:
+    """The training episodes of an iteration: a pure function of (seed, iteration), so a resumed
+    run samples the same episodes as an uninterrupted one."""
+    state = np.random.SeedSequence([seed, iteration]).generate_state(n, dtype=np.uint32)
+    return [TRAIN_SEED_OFFSET + int(s >> 1) for s in state]
+
+
+def policy_meta(policy_cfg: PolicyConfig, obs_shapes: dict, extra: dict) -> dict:
+    return {"policy": asdict(policy_cfg), "obs_shapes": {k: list(v) for k, v in obs_shapes.items()}, **extra}
+
+
+def load_policy(run_dir: Path, expected: dict | None = None) -> tuple[Policy, dict]:
+    """The trained policy of a run directory (``policy.pt``), as data; refused in one line if it
+    does not fit ``expected`` meta entries."""
+    data = load(Path(run_dir) / "policy.pt", "controller")
+    meta = data["meta"]
+    if expected:
+        check_meta(meta, expected, "controller")
+    policy = Policy(PolicyConfig(**meta["policy"]), {k: tuple(v) for k, v in meta["obs_shapes"].items()},
+                    obs_clip=float(meta.get("obs_clip", 10.0)))
+    policy.load_state_dict(data["state_dict"])
+    policy.eval()
+    return policy, meta
+
+
+@dataclass
+class Timer:
+    totals: dict[str, float]
+
+    def __call__(self, name: str):
+        timer = self
+
+        class _Span:
+            def __enter__(self):
+                self.t0 = time.perf_counter()
+
+            def __exit__(self, *exc):
+                timer.totals[name] = timer.totals.get(name, 0.0) + time.perf_counter() - self.t0
+
+        return _Span()
+
+
+class Trainer:
+    """Trains ``Policy`` on a vector env by Algorithm 1.
+
+    Args:
+        env: a gymnasium VectorEnv (SAME_STEP autoreset) with T = ``algo.trajectories`` members.
+        policy_cfg, algo, train: the typed configs.
+        output_dir: the run directory (``policy.pt``, ``trainer.pt``, ``metrics.csv``,
+            ``learning_curve.png``, Rerun recordings).
+        horizon: N, steps per trajectory and iteration.
+        evaluate: the evaluation protocol (see :data:`Evaluator`); None skips evaluation.
+        meta: entries saved with the policy and checked on resume (scene, grid, ...).
+        logger: a ``fluidrl.log.rerun_log.RerunLogger`` or None.
+    """
+
+    def __init__(self, env, policy_cfg: PolicyConfig, algo: AlgoConfig, train: TrainConfig, output_dir: Path,
+                 horizon: int, evaluate: Evaluator | None = None, meta: dict | None = None, logger=None,
+                 field_writer=None):
+        self.env, self.algo, self.train, self.out = env, algo, train, Path(output_dir)
+        self.horizon, self.evaluate, self.logger, self.field_writer = horizon, evaluate, logger, field_writer
+        torch.manual_seed(train.seed)
+        space = env.single_observation_space
+        self.obs_shapes = {k: tuple(space[k].shape) for k in space.spaces}
+        self.policy = Policy(policy_cfg, self.obs_shapes, env.single_action_space.shape[0], obs_clip=algo.obs_clip)
+        self.meta = policy_meta(policy_cfg, self.obs_shapes, {**(meta or {}), "obs_clip": algo.obs_clip,
+                                                              "update_encoder": algo.update_encoder})
+        self.generator = torch.Generator().manual_seed(train.seed)
+        self.value_opt = torch.optim.Adam(self.policy.value.parameters(), lr=algo.value_lr)
+        self.ae_opt = (torch.optim.Adam([*self.policy.autoencoder.parameters()], lr=algo.ae_lr)
+                       if self.policy.uses_field else None)
+        self.return_norm = RunningNorm((1,), center=False, clip=math.inf)
+        self.delta = algo.delta
+        self.iteration = 0
+        self.history: list[dict[str, float]] = []
+        self.ae_buffer: list[torch.Tensor] = []
+        """The sampled fields of the ae_window - 1 iterations before this one (raw, float32)."""
+
+    # ------------------------------------------------------------------------------------------
+    # state
+    # ------------------------------------------------------------------------------------------
+    def state(self) -> dict:
+        return {"meta": self.meta, "iteration": self.iteration, "delta": self.delta,
+                "policy": self.policy.state_dict(), "value_opt": self.value_opt.state_dict(),
+                "ae_opt": self.ae_opt.state_dict() if self.ae_opt else None,
+                "return_norm": self.return_norm.state_dict(), "generator": self.generator.get_state(),
+                "history": self.history, "ae_buffer": self.ae_buffer}
+
+    def save(self) -> None:
+        save_atomic({"meta": self.meta, "state_dict": self.policy.state_dict()}, self.out / "policy.pt")
+        save_atomic(self.state(), self.out / "trainer.pt")
+
+    def restore(self, run_dir: Path) -> None:
+        """Continue from ``run_dir/trainer.pt``; refused in one line if it does not fit this config."""
+        data = load(Path(run_dir) / "trainer.pt", "resume")
+        check_meta(data["meta"], self.meta, "resume")
+        self.policy.load_state_dict(data["policy"])
+        self.value_opt.load_state_dict(data["value_opt"])
+        if self.ae_opt is not None:
+            self.ae_opt.load_state_dict(data["ae_opt"])
+        self.return_norm.load_state_dict(data["return_norm"])
+        self.generator.set_state(data["generator"])
+        self.iteration, self.delta, self.history = int(data["iteration"]), float(data["delta"]), list(data["history"])
+        self.ae_buffer = list(data.get("ae_buffer", []))
+
+    # ------------------------------------------------------------------------------------------
+    # Algorithm 1
+    # ------------------------------------------------------------------------------------------
+    def run(self, on_iteration: Callable[[dict], None] | None = None) -> list[dict[str, float]]:
+        algo = self.algo
+        while self.iteration < algo.iterations:
+            row = self.iterate()
+            if on_iteration is not None:
+                on_iteration(row)
+        return self.history
+
+    def iterate(self) -> dict[str, float]:
+        algo, policy = self.algo, self.policy
+        timer = Timer({})
+        i = self.iteration
+        T = self.env.num_envs
+
+        # line 3: T trajectories of N steps from this iteration's seeds
+        with timer("time/sample"):
+            ro = collect(self.env, policy, self.horizon, episode_seeds(self.train.seed, i, T), self.generator)
+        with timer("time/log"):
+            if self.field_writer is not None:
+                self.field_writer.append(ro.obs["field"].reshape(-1, *self.obs_shapes["field"]))
+        with timer("time/update_normalizers"):
+            obs = {k: torch.from_numpy(v.reshape(-1, *v.shape[2:])) for k, v in ro.obs.items()}
+            policy.feature_norm.update(obs["features"])
+            if policy.uses_field:
+                policy.field_norm.update(obs["field"])
+            rewards = self._scaled_rewards(ro)
+            adv = gae(rewards, ro.values, ro.next_values, ro.terminated, ro.ended, algo.gamma, algo.gae_lambda)
+            returns = torch.from_numpy((adv + ro.values).reshape(-1)).float()
+            adv_t = torch.from_numpy(adv.reshape(-1)).float()
+            if algo.normalize_advantage:
+                adv_t = (adv_t - adv_t.mean()) / (adv_t.std() + 1e-8)
+
+        # line 5: the autoencoder on Eq. 3 (Adam), on the sampled fields of the last ae_window iterations
+        with timer("time/autoencoder"):
+            ae_loss = float("nan")
+            if policy.uses_field:
+                data = torch.cat([*self.ae_buffer, obs["field"]]) if self.ae_buffer else obs["field"]
+                ae_loss = self.fit_autoencoder(data, algo.ae_steps)
+                keep = algo.ae_window - 1
+                self.ae_buffer = [*self.ae_buffer, obs["field"]][-keep:] if keep else []
+
+        # lines 7-10: theta by TRPO under the KL bound, then the new bound
+        with timer("time/trpo"):
+            params = policy.policy_parameters(algo.update_encoder)
+            batch = TrpoBatch(torch.from_numpy(ro.actions.reshape(-1, ro.actions.shape[-1])), adv_t,
+                              torch.from_numpy(ro.mean.reshape(-1, ro.mean.shape[-1])),
+                              torch.from_numpy(ro.log_std.reshape(-1, ro.log_std.shape[-1])))
+            if algo.update_encoder:
+                def dist(index):
+                    sub = obs if index is None else {k: v[index] for k, v in obs.items()}
+                    return policy(sub)
+            else:
+                with torch.no_grad():
+                    latent = self._latents(obs)
+
+                def dist(index):
+                    return policy.head(latent if index is None else latent[index])
+            n = batch.actions.shape[0]
+            m = max(1, int(round(algo.fisher_subsample * n)))
+            fisher_index = torch.randperm(n, generator=self.generator)[:m]
+            st = trpo_step(dist, params, batch, self.delta, cg_iters=algo.cg_iters, cg_damping=algo.cg_damping,
+                           fisher_index=fisher_index, line_search_steps=algo.line_search_steps,
+                           line_search_shrink=algo.line_search_shrink, adaptive=algo.adaptive_kl,
+                           delta_min=algo.delta_min, delta_max=algo.delta_max)
+            self.delta = st.next_delta
+
+        # the value network on the returns (its own Adam; the encoder is detached in it)
+        with timer("time/value"):
+            value_loss = self.fit_value(obs, returns)
+
+        self.iteration = i + 1
+        row: dict[str, float] = {"iteration": float(self.iteration), "samples": float(self.iteration * ro.size)}
+        eps = ro.episodes
+        row["rollout/return"] = float(np.mean([e["return"] for e in eps])) if eps else float("nan")
+        row["rollout/episodes"] = float(len(eps))
+        row["rollout/reward_per_step"] = float(ro.rewards.mean())
+        for key in sorted({k for e in eps for k in e} - {"return"}):
+            row[f"rollout/{key}"] = float(np.mean([e[key] for e in eps if key in e]))
+        for name, v in ro.terms.items():
+            row[f"reward/{name}"] = float(v.sum(0).mean())
+        row.update({"train/kl": st.kl, "train/kl_before_step": st.kl_before, "train/delta": st.delta,
+                    "train/next_delta": st.next_delta, "train/accepted": float(st.accepted),
+                    "train/backtracks": float(st.backtracks), "train/rho": st.rho,
+                    "train/surrogate_gain": st.surrogate_after - st.surrogate_before,
+                    "train/predicted_gain": st.predicted_improvement, "train/entropy": st.entropy,
+                    "train/step_norm": st.step_norm, "train/std": float(policy.log_std.detach().exp().mean()),
+                    "train/value_loss": value_loss, "train/autoencoder_loss": ae_loss,
+                    "train/return_scale": float(self._return_std())})
+
+        if self.evaluate is not None and (self.iteration % self.train.eval_every == 0 or self.iteration == algo.iterations):
+            with timer("time/eval"):
+                summary = self.evaluate(lambda o: policy.act(o, deterministic=True), self.iteration)
+            for k, (mean, lo, hi) in summary.items():
+                row[f"eval/{k}"], row[f"eval/{k}_low"], row[f"eval/{k}_high"] = mean, lo, hi
+        row.update(timer.totals)
+        with timer("time/checkpoint"):
+            self.history.append(row)
+            self.save()
+            self.write_logs(row)
+        row["time/checkpoint"] = timer.totals["time/checkpoint"]
+        return row
+
+    # ------------------------------------------------------------------------------------------
+    # pieces
+    # ------------------------------------------------------------------------------------------
+    def _return_std(self) -> float:
+        return float(torch.sqrt(self.return_norm.var + 1e-8)[0])
+
+    def _scaled_rewards(self, ro: Rollout) -> np.ndarray:
+        """Rewards divided by the running std of the discounted return (updated with this batch)."""
+        if not self.algo.reward_scale:
+            return ro.rewards
+        ret = np.zeros(ro.rewards.shape[1])
+        returns = np.empty_like(ro.rewards)
+        for t in range(ro.rewards.shape[0]):
+            ret = ret * self.algo.gamma + ro.rewards[t]
+            returns[t] = ret
+            ret = ret * (1.0 - ro.ended[t])
+        self.return_norm.update(torch.from_numpy(returns.reshape(-1, 1)))
+        return ro.rewards / self._return_std()
+
+    def _latents(self, obs: dict[str, torch.Tensor], chunk: int = 4096) -> torch.Tensor:
+        n = obs["features"].shape[0]
+        with torch.no_grad():
+            return torch.cat([self.policy.latent({k: v[s:s + chunk] for k, v in obs.items()})
+                              for s in range(0, n, chunk)])
+
+    def fit_autoencoder(self, fields: torch.Tensor, steps: int) -> float:
+        """Adam on Eq. 3 over minibatches of ``fields`` (raw, normalised here); the last loss."""
+        policy, algo = self.policy, self.algo
+        loss = torch.tensor(float("nan"))
+        n = fields.shape[0]
+        for _ in range(steps):
+            idx = torch.randint(n, (min(algo.ae_batch, n),), generator=self.generator)
+            loss = policy.autoencoder.loss(policy.normalized_field(fields[idx]))
+            self.ae_opt.zero_grad()
+            loss.backward()
+            self.ae_opt.step()
+        return float(loss.detach())
+
+    def fit_value(self, obs: dict[str, torch.Tensor], returns: torch.Tensor) -> float:
+        algo = self.algo
+        latent = self._latents(obs)
+        n = latent.shape[0]
+        loss = torch.tensor(float("nan"))
+        for _ in range(algo.value_epochs):
+            perm = torch.randperm(n, generator=self.generator)
+            for s in range(0, n, algo.value_minibatch):
+                idx = perm[s:s + algo.value_minibatch]
+                loss = ((self.policy.value_of_latent(latent[idx]) - returns[idx]) ** 2).mean()
+                self.value_opt.zero_grad()
+                loss.backward()
+                self.value_opt.step()
+        return float(loss.detach())
+
+    def pretrain_autoencoder(self, fields: np.ndarray, steps: int) -> float:
+        f = torch.from_numpy(np.asarray(fields, dtype=np.float32))
+        self.policy.field_norm.update(f)   # the field normaliser learns from the file first
+        return self.fit_autoencoder(f, steps)
+
+    # ------------------------------------------------------------------------------------------
+    # logs
+    # ------------------------------------------------------------------------------------------
+    def write_logs(self, row: dict[str, float]) -> None:
+        if self.logger is not None:
+            self.logger.set_step(int(row["iteration"]))
+            for k, v in row.items():
+                if k not in ("iteration",) and np.isfinite(v):
+                    self.logger.scalar(k, v)
+        keys: list[str] = []
+        for r in self.history:
+            keys += [k for k in r if k not in keys]
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=keys, restval="")
+        w.writeheader()
+        for r in self.history:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+        _write_text(self.out / "metrics.csv", buf.getvalue())
+
+
+def _write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+

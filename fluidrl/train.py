@@ -1,0 +1,166 @@
+"""``fluidrl train``: Algorithm 1 on a scene, with evaluation, logs and resumable checkpoints.
+
+Builds the batched vector environment of the scene (T members), the evaluation protocol (20
+seeded episodes from seed ``eval_seed``, the mean action, disjoint from the training episodes),
+the Rerun recording and the progress bar, and hands them to :class:`fluidrl.rl.trainer.Trainer`.
+A run directory holds ``policy.pt`` (for ``fluidrl play controller=<run dir>``), ``trainer.pt``,
+``metrics.csv``, ``learning_curve.png``, ``train.json``, ``train.rrd`` and one recorded
+evaluation episode per evaluation under ``episodes/``.
+"""
+
+from __future__ import annotations
+
+import gc
+import json
+import os
+from dataclasses import asdict
+from pathlib import Path
+
+from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
+from fluidrl.runtime import ThreadPolicy, set_threads
+from fluidrl.solver.config import ConfigError
+
+TASK_METRIC = {"balance": "distance", "music": "hit_rate", "winwin": "crossings", "zerosum": "steps"}
+"""The metric the progress bar and the curve show, per scene kind."""
+
+
+def run_meta(scene, solver) -> dict:
+    """What a checkpoint must agree with: the scene, its observation and the grid."""
+    return {"scene": scene.name, "observation": scene.observation, "grid": [solver.nx, solver.ny]}
+
+
+def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, reward, solver, output_dir: Path) -> dict:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    from fluidrl.log.rerun_log import RerunLogger
+    from fluidrl.rl.curves import plot_learning_curve
+    from fluidrl.rl.trainer import Trainer
+    from fluidrl.scenes import build_scene
+    from fluidrl.scenes.env import FluidVectorEnv
+    from fluidrl.scenes.evaluate import evaluate
+    from fluidrl.scenes.record import log_scene_frame
+
+    threads = set_threads(ThreadPolicy(solver.threads, train.torch_threads))
+    out = Path(train.resume) if train.resume else Path(output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    if not train.resume and (out / "trainer.pt").exists():
+        raise ConfigError(f"{out} already holds a training run; give resume={out} to continue it, or another directory")
+    env = FluidVectorEnv(build_scene(scene, reward, solver, batch=algo.trajectories))
+    horizon = algo.horizon or scene.steps
+    metric = TASK_METRIC.get(scene.kind, "return")
+    eval_scene = None
+
+    def evaluator(act, iteration: int) -> dict:
+        nonlocal eval_scene
+        if eval_scene is None:
+            eval_scene = build_scene(scene, reward, solver, batch=train.eval_episodes)
+        rec = RerunLogger(out / "episodes" / f"eval_{iteration:05d}.rrd", recording_id=f"{scene.name}-eval-{iteration}")
+        ended = [False]
+
+        def on_step(s, res):
+            i = int(s.step_index[0])
+            if not ended[0] and i % train.record_every == 0:
+                rec.set_step(i, i * solver.dt)
+                log_scene_frame(rec, s, res, 0)
+            ended[0] = ended[0] or bool(res.terminated[0] or res.truncated[0])
+
+        try:
+            result = evaluate(eval_scene, [lambda obs, sc, agent: act(obs)], seed=train.eval_seed, on_step=on_step)
+        finally:
+            rec.close()
+        return result.summary
+
+    field_writer = None
+    if train.save_fields:
+        from fluidrl.log.hdf5 import ArrayAppender
+
+        name = "fields.h5" if not train.resume else f"fields_from_{_next_iteration(out):05d}.h5"
+        field_writer = ArrayAppender(out / name, "field", attrs={"scene": scene.name, "config": json.dumps(
+            {"scene": asdict(scene), "solver": asdict(solver), "algo": asdict(algo), "train": asdict(train)}, default=str),
+            "units": "m/s, cell-centred (u, v), row 0 at the floor, zero outside a liquid"})
+    rrd = "train.rrd" if not train.resume else f"train_from_{_next_iteration(out):05d}.rrd"
+    logger = RerunLogger(out / rrd, recording_id=f"{scene.name}-train-{train.seed}")
+    trainer = Trainer(env, policy, algo, train, out, horizon, evaluate=evaluator,
+                      meta={**run_meta(scene, solver), "seed": train.seed}, logger=logger, field_writer=field_writer)
+    if train.resume:
+        trainer.restore(out)
+    elif train.pretrain:
+        from fluidrl.log.hdf5 import read_h5
+
+        arrays, _ = read_h5(train.pretrain)
+        if "field" not in arrays or arrays["field"].shape[1:] != trainer.obs_shapes.get("field"):
+            raise ConfigError(f"pretrain: {train.pretrain} holds no field of shape {trainer.obs_shapes.get('field')}")
+        trainer.pretrain_autoencoder(arrays["field"], train.pretrain_steps)
+
+    title = (f"{scene.name}: policy encoder={policy.encoder}, T={algo.trajectories}, N={horizon}, seed {train.seed}, "
+             f"grid {solver.nx}x{solver.ny}, threads numba {threads.numba_threads} / torch {threads.torch_threads}")
+    progress = Progress(TextColumn("[bold]train[/] {task.description}"), BarColumn(), MofNCompleteColumn(),
+                        TimeElapsedColumn(), TimeRemainingColumn(), TextColumn("{task.fields[status]}"),
+                        disable=not train.progress)
+
+    try:
+        with progress:
+            task = progress.add_task(scene.name, total=algo.iterations, completed=trainer.iteration, status="")
+
+            def on_iteration(row: dict) -> None:
+                ret = row["rollout/return"]
+                status = f"return {ret:.4g}" if ret == ret else f"reward/step {row['rollout/reward_per_step']:.3g}"
+                if f"rollout/{metric}" in row:
+                    status += f", {metric} {row[f'rollout/{metric}']:.3g}"
+                if f"eval/{metric}" in row:
+                    status += f" | eval {metric} {row[f'eval/{metric}']:.3g}"
+                progress.update(task, completed=int(row["iteration"]), status=status)
+                if "eval/return" in row:
+                    plot_learning_curve(trainer.history, out / "learning_curve.png", title, metric)
+
+            # Everything built so far (numba's type system, torch, Hydra: ~0.5M objects) lives for the
+            # whole run; frozen, it leaves the collector's full passes, which cost up to seconds an
+            # iteration when the rollouts' objects trigger them.
+            gc.collect()
+            gc.freeze()
+            trainer.run(on_iteration)
+    finally:
+        logger.close()
+        if field_writer is not None:
+            field_writer.close()
+    history = trainer.history
+    plot_learning_curve(history, out / "learning_curve.png", title, metric)
+    last_eval = next((r for r in reversed(history) if "eval/return" in r), {})
+    summary = {
+        "scene": scene.name, "seed": train.seed, "iterations": trainer.iteration,
+        "samples": int(history[-1]["samples"]) if history else 0,
+        "wall_s": float(sum(v for r in history for k, v in r.items() if k.startswith("time/"))),
+        "threads": asdict(threads), "policy": asdict(policy), "algo": asdict(algo),
+        "eval": {k[5:]: v for k, v in last_eval.items() if k.startswith("eval/")},
+        "run_dir": str(out),
+    }
+    tmp = out / ".train.json.tmp"
+    tmp.write_text(json.dumps(summary, indent=2))
+    os.replace(tmp, out / "train.json")
+    ev = summary["eval"]
+    line = ", ".join(f"{k} {ev[k]:.3g} [{ev[k + '_low']:.3g}, {ev[k + '_high']:.3g}]" for k in ev
+                     if not k.endswith(("_low", "_high")))
+    print(f"{scene.name}: {trainer.iteration} iterations, {summary['samples']} samples, {summary['wall_s']:.0f} s; "
+          f"evaluation ({train.eval_episodes} episodes from seed {train.eval_seed}, mean action): {line}")
+    print(f"run: {out}  (fluidrl play controller={out} ...; rerun {out / rrd})")
+    return summary
+
+
+def _next_iteration(out: Path) -> int:
+    from fluidrl.rl.checkpoint import load
+
+    return int(load(out / "trainer.pt", "resume")["iteration"])
+
+
+def check_controller(run_dir: str, scene, solver) -> None:
+    """Refuse, in one line, a run directory whose policy was trained on another scene or grid."""
+    from fluidrl.rl.checkpoint import load
+
+    meta = load(Path(run_dir) / "policy.pt", "controller")["meta"]
+    want = run_meta(scene, solver)
+    for key, value in want.items():
+        if meta.get(key) != value:
+            saved = meta.get(key)
+            hint = f"solver.nx={saved[0]} solver.ny={saved[1]}" if key == "grid" and saved else f"{key}={saved}"
+            raise ConfigError(f"controller: {run_dir} was trained with {key}={saved!r}, this config gives {value!r} "
+                              f"(add {hint})")

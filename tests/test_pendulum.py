@@ -1,0 +1,25 @@
+"""TRPO on gymnasium's Pendulum-v1 (fluidrl.bench.pendulum): the trainer solves a task with a known
+answer. sb3-contrib's TRPO at the same settings reaches about -160 +- 10 on this kind of machine
+(100k steps, 2 x 1024 samples an update, gamma 0.9, lambda 0.95, KL 0.01, CG 15, damping 0.1)."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+
+@pytest.mark.slow
+def test_trpo_balances_the_pendulum() -> None:
+    import torch
+
+    from fluidrl.bench.pendulum import train_fluidrl
+
+    torch.set_num_threads(1)
+    returns = []
+    for seed in range(3):
+        with tempfile.TemporaryDirectory() as d:
+            returns.append(train_fluidrl(seed, Path(d))[0])
+    assert np.median(returns) >= -250, returns   # a swing-up and hold; a random policy scores about -1200

@@ -1,0 +1,176 @@
+"""The trainer end to end on a tiny grid: reproducible, bit-identical on resume, Algorithm 1's
+order, checkpoints refused when they do not fit; and ``fluidrl train`` / ``play`` as a user runs them."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from conftest import installed_executable
+
+from fluidrl.app import make_env
+from fluidrl.rl.checkpoint import load
+from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
+from fluidrl.rl.trainer import Trainer, episode_seeds, load_policy
+from fluidrl.solver.config import ConfigError
+
+TINY = ["solver.threads=1", "solver.nx=40", "solver.ny=24", "scene.steps=8"]
+ALGO = AlgoConfig(iterations=2, trajectories=2, horizon=8, ae_steps=3, ae_batch=4, value_epochs=2, value_minibatch=8)
+
+
+def _trainer(out: Path, algo: AlgoConfig = ALGO, policy: PolicyConfig | None = None, seed: int = 0) -> Trainer:
+    env = make_env("balance_smoke_ball", TINY, num_envs=algo.trajectories)
+    torch.set_num_threads(1)
+    return Trainer(env, policy or PolicyConfig(), algo, TrainConfig(seed=seed), out, horizon=algo.horizon,
+                   meta={"scene": "balance_smoke_ball", "grid": [40, 24]})
+
+
+def _untimed(history):
+    return [{k: v for k, v in r.items() if not k.startswith("time/")} for r in history]
+
+
+def _same_state(a: dict, b: dict) -> None:
+    assert a.keys() == b.keys()
+    for k in a:
+        assert torch.equal(a[k], b[k]), k
+
+
+def test_seeded_runs_are_reproducible(tmp_path: Path) -> None:
+    h1 = _trainer(tmp_path / "a").run()
+    h2 = _trainer(tmp_path / "b").run()
+    assert _untimed(h1) == _untimed(h2)
+    _same_state(load(tmp_path / "a" / "policy.pt", "t")["state_dict"], load(tmp_path / "b" / "policy.pt", "t")["state_dict"])
+    h3 = _trainer(tmp_path / "c", seed=1).run()
+    assert _untimed(h3) != _untimed(h1)
+
+
+def test_resume_is_bit_identical(tmp_path: Path) -> None:
+    whole = _trainer(tmp_path / "whole")
+    whole.run()
+    part = _trainer(tmp_path / "part", AlgoConfig(**{**ALGO.__dict__, "iterations": 1}))
+    part.run()
+    resumed = _trainer(tmp_path / "part")
+    resumed.restore(tmp_path / "part")
+    assert resumed.iteration == 1
+    resumed.run()
+    assert _untimed(resumed.history) == _untimed(whole.history)
+    _same_state(resumed.policy.state_dict(), whole.policy.state_dict())
+
+
+def test_autoencoder_step_moves_the_encoder_after_sampling(tmp_path: Path) -> None:
+    tr = _trainer(tmp_path)
+    enc0 = [p.detach().clone() for p in tr.policy.encoder_parameters()]
+    row = tr.iterate()
+    assert any(not torch.equal(a, b) for a, b in zip(enc0, tr.policy.encoder_parameters(), strict=True))
+    assert row["train/kl_before_step"] > 0.0          # the step started away from the sampling policy
+    assert np.isfinite(row["train/autoencoder_loss"]) and row["train/accepted"] in (0.0, 1.0)
+
+
+def test_training_and_evaluation_seeds_are_disjoint() -> None:
+    seeds = {s for i in range(50) for s in episode_seeds(0, i, 32)}
+    assert min(seeds) >= 2**31 and len(seeds) == 50 * 32
+    assert episode_seeds(0, 3, 4) == episode_seeds(0, 3, 4) != episode_seeds(1, 3, 4)
+
+
+def test_mlp_policy_trains_without_a_field(tmp_path: Path) -> None:
+    row = _trainer(tmp_path, policy=PolicyConfig(encoder="none")).iterate()
+    assert np.isnan(row["train/autoencoder_loss"])
+
+
+def test_corrupt_or_mismatched_checkpoint_is_refused(tmp_path: Path) -> None:
+    tr = _trainer(tmp_path / "run", AlgoConfig(**{**ALGO.__dict__, "iterations": 1}))
+    tr.run()
+    other = _trainer(tmp_path / "other", policy=PolicyConfig(features=16))
+    with pytest.raises(ConfigError, match="policy"):
+        other.restore(tmp_path / "run")
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "policy.pt").write_bytes(b"not a checkpoint")
+    with pytest.raises(ConfigError, match="not a fluidrl checkpoint"):
+        load_policy(tmp_path / "bad")
+    torch.save({"x": 1}, tmp_path / "bad" / "policy.pt")
+    with pytest.raises(ConfigError, match="no meta"):
+        load_policy(tmp_path / "bad")
+
+
+def _fluidrl(*args: str, cwd: Path, timeout: int = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([installed_executable("fluidrl"), *args], cwd=cwd, capture_output=True, text=True, timeout=timeout,
+                          check=False)
+
+
+CLI_TINY = ["solver.nx=40", "solver.ny=24", "scene.steps=8", "algo.trajectories=2", "algo.ae_steps=2",
+            "eval_episodes=2", "eval_every=1", "progress=false"]
+
+
+@pytest.fixture(scope="module")
+def cli_run(tmp_path_factory) -> Path:
+    """One tiny ``fluidrl train`` run, shared by the CLI tests (each subprocess pays the imports)."""
+    base = tmp_path_factory.mktemp("cli")
+    run = base / "run"
+    r = _fluidrl("train", *CLI_TINY, "algo.iterations=1", f"hydra.run.dir={run}", cwd=base)
+    assert r.returncode == 0, r.stderr[-2000:]
+    return run
+
+
+def test_cli_trains_resumes_and_plays(cli_run: Path, tmp_path: Path) -> None:
+    import shutil
+
+    for name in ("policy.pt", "trainer.pt", "metrics.csv", "learning_curve.png", "train.json", "train.rrd"):
+        assert (cli_run / name).is_file(), name
+    assert list((cli_run / "episodes").glob("eval_*.rrd"))
+    run = tmp_path / "run"
+    shutil.copytree(cli_run, run)
+    r = _fluidrl("train", *CLI_TINY, "algo.iterations=2", f"resume={run}", f"hydra.run.dir={tmp_path / 'r2'}", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert load(run / "trainer.pt", "t")["iteration"] == 2 and (run / "train_from_00001.rrd").is_file()
+    r = _fluidrl("play", f"controller={run}", "solver.nx=40", "solver.ny=24", "scene.steps=8", "episodes=2",
+                 "record=false", f"hydra.run.dir={tmp_path / 'p'}", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "frames/s" in r.stdout
+
+
+@pytest.mark.parametrize(("args", "key"), [
+    (["play", "controller={run}"], "solver.nx=40"),                              # the run's grid, not the default
+    (["train", *CLI_TINY, "policy.features=8", "resume={run}"], "policy"),     # another network
+    (["train", "hydra.run.dir={run}"], "already holds a training run"),
+    (["train", "scene=ballgame_winwin"], "scene.kind=winwin"),
+    (["train", "algo.delta=0.5"], "algo.delta"),
+    (["train", "policy=paper", "scene.observation=low_dim"], "scene.observation=field"),
+])
+def test_cli_refuses_in_one_line(cli_run: Path, tmp_path: Path, args: list[str], key: str) -> None:
+    r = _fluidrl(*[a.format(run=cli_run) for a in args], cwd=tmp_path)
+    assert r.returncode == 2, r.stderr[-2000:]
+    lines = r.stderr.splitlines()
+    assert len(lines) == 1 and key in lines[0], r.stderr
+
+
+def test_sampled_fields_go_to_hdf5_and_pretrain_the_autoencoder(tmp_path: Path) -> None:
+    from fluidrl.log.hdf5 import ArrayAppender, read_h5
+
+    tr = _trainer(tmp_path / "run", AlgoConfig(**{**ALGO.__dict__, "iterations": 1}))
+    writer = ArrayAppender(tmp_path / "fields.h5", "field", attrs={"config": "{}"})
+    tr.field_writer = writer
+    tr.run()
+    writer.close()
+    arrays, attrs = read_h5(tmp_path / "fields.h5")
+    assert arrays["field"].shape == (ALGO.trajectories * ALGO.horizon, 2, 24, 40) and attrs["config"] == "{}"
+    assert not (tmp_path / "fields.h5.tmp").exists()
+    fresh = _trainer(tmp_path / "fresh")
+    first = fresh.pretrain_autoencoder(arrays["field"], 1)
+    last = fresh.pretrain_autoencoder(arrays["field"], 60)
+    assert last < first                                   # Eq. 3 falls on the file's fields
+
+
+def test_autoencoder_window_keeps_earlier_iterations_and_resumes(tmp_path: Path) -> None:
+    algo = AlgoConfig(**{**ALGO.__dict__, "iterations": 3, "ae_window": 2})
+    whole = _trainer(tmp_path / "whole", algo)
+    whole.run()
+    assert len(whole.ae_buffer) == 1 and whole.ae_buffer[0].shape[0] == algo.trajectories * algo.horizon
+    part = _trainer(tmp_path / "part", AlgoConfig(**{**algo.__dict__, "iterations": 2}))
+    part.run()
+    resumed = _trainer(tmp_path / "part", algo)
+    resumed.restore(tmp_path / "part")
+    resumed.run()
+    _same_state(resumed.policy.state_dict(), whole.policy.state_dict())
