@@ -326,7 +326,17 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> dict:
         solver = dataclasses.replace(solver, blowup=dataclasses.replace(solver.blowup, dump_dir=str(output_dir)))
     from fluidrl.train import run
 
-    return run(train=train, algo=algo, policy=policy, scene=scene, reward=reward, solver=solver, output_dir=Path(output_dir))
+    # Evaluations score every run on one scale, the scene's own reward file (Tables 2-4's weights),
+    # whatever weights it trained on: the paper's rescaled reward of Section 5.5.
+    eval_reward = compose_scene(scene.name)[1] if scene.name in _scene_files() else reward
+    return run(train=train, algo=algo, policy=policy, scene=scene, reward=reward, solver=solver,
+               output_dir=Path(output_dir), eval_reward=eval_reward)
+
+
+def _scene_files() -> set[str]:
+    from importlib.resources import files
+
+    return {p.name[:-5] for p in (files(CONFIG_MODULE) / "scene").iterdir() if p.name.endswith(".yaml")}
 
 
 def make_parallel_env(scene: str = "ballgame_winwin", overrides: tuple[str, ...] | list[str] = (),

@@ -29,7 +29,9 @@ def run_meta(scene, solver) -> dict:
     return {"scene": scene.name, "observation": scene.observation, "grid": [solver.nx, solver.ny]}
 
 
-def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, reward, solver, output_dir: Path) -> dict:
+def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, reward, solver, output_dir: Path,
+        eval_reward=None) -> dict:
+    """Train; ``eval_reward`` (default: ``reward``) scores the evaluations."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from fluidrl.log.rerun_log import RerunLogger
@@ -53,7 +55,7 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     def evaluator(act, iteration: int) -> dict:
         nonlocal eval_scene
         if eval_scene is None:
-            eval_scene = build_scene(scene, reward, solver, batch=train.eval_episodes)
+            eval_scene = build_scene(scene, eval_reward or reward, solver, batch=train.eval_episodes)
         rec = RerunLogger(out / "episodes" / f"eval_{iteration:05d}.rrd", recording_id=f"{scene.name}-eval-{iteration}")
         ended = [False]
 
@@ -131,6 +133,7 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
         "samples": int(history[-1]["samples"]) if history else 0,
         "wall_s": float(sum(v for r in history for k, v in r.items() if k.startswith("time/"))),
         "threads": asdict(threads), "policy": asdict(policy), "algo": asdict(algo),
+        "reward": asdict(reward), "eval_reward": asdict(eval_reward or reward),
         "eval": {k[5:]: v for k, v in last_eval.items() if k.startswith("eval/")},
         "run_dir": str(out),
     }
