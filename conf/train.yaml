@@ -17,7 +17,7 @@ solver:
                             # (mean distance 0.18 m, 8/8 episodes); solver.nx=160 solver.ny=96 trains on Table 2's grid
 
 algo:
-  iterations: 110           # ~7 s an iteration of 16 x 500 samples on 2 cores at 80 x 48: ~14 min (docs/training.md)
+  iterations: 90            # ~7-8 s an iteration of 16 x 500 samples on 2 cores at 80 x 48: ~13.5 min from a fresh clone (docs/training.md)
 
 seed: 0                     # networks, action noise and training episodes
 eval_every: 10              # evaluate every k iterations (and after the last)

@@ -89,6 +89,10 @@ def run(play: PlayConfig, scene, reward, solver, output_dir: Path) -> dict:
     console = Console()
     output_dir.mkdir(parents=True, exist_ok=True)
     sc = build_scene(scene, reward, solver, batch=play.episodes)
+    if play.controller not in CONTROLLERS:
+        from fluidrl.runtime import ThreadPolicy, set_threads
+
+        set_threads(ThreadPolicy(solver.threads, solver.threads))   # the network's pool as the solver's
     controller = make_controller(play.controller, sc, play.seed)
     log = RerunLogger(output_dir / "play.rrd", recording_id=f"play-{scene.name}") if play.record else None
     frames: list[np.ndarray] = []

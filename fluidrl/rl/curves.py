@@ -45,3 +45,48 @@ def plot_learning_curve(history: list[dict[str, float]], path: Path, title: str,
     plt.close(fig)
     os.replace(tmp, path)
     return path
+
+
+def plot_seeds(csvs: list[Path], path: Path, title: str, metric: str = "distance", labels: list[str] | None = None) -> Path:
+    """Evaluation curves of several runs (``metrics.csv`` each) in one PNG: return and task metric
+    with their 95 % intervals against samples."""
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    for k, f in enumerate(csvs):
+        rows = [r for r in csv.DictReader(open(f)) if r.get("eval/return")]
+        x = np.array([float(r["samples"]) for r in rows])
+        for ax, key in zip(axes, ("return", metric), strict=True):
+            m = np.array([float(r[f"eval/{key}"]) for r in rows])
+            lo = np.array([float(r[f"eval/{key}_low"]) for r in rows])
+            hi = np.array([float(r[f"eval/{key}_high"]) for r in rows])
+            ax.plot(x, m, "o-", ms=3, label=labels[k] if labels else Path(f).stem)
+            ax.fill_between(x, lo, hi, alpha=0.2)
+            ax.set_xlabel("samples")
+            ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 0))
+            ax.set_ylabel(f"evaluation {key}")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)
+    return path
+
+
+if __name__ == "__main__":
+    import argparse
+
+    p = argparse.ArgumentParser(description="evaluation curves of several fluidrl train runs in one PNG")
+    p.add_argument("csvs", nargs="+", type=Path, help="metrics.csv of each run")
+    p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--title", default="")
+    p.add_argument("--metric", default="distance")
+    a = p.parse_args()
+    print(plot_seeds(a.csvs, a.out, a.title, a.metric))
