@@ -23,10 +23,11 @@ from fluidrl.bench.config import BenchConfig
 from fluidrl.solver.config import ConfigError, SolverConfig
 from fluidrl.solver.spec import BodySpec
 
-PRIMARY_CONFIGS: dict[str, Callable[[DictConfig], object]] = {"bench": app.bench_job, "play": app.play_job}
+PRIMARY_CONFIGS: dict[str, Callable[[DictConfig], object]] = {"bench": app.bench_job, "play": app.play_job,
+                                                              "train": app.train_job}
 """Each primary config in conf/ and the app function that builds its job's typed objects."""
 
-SCENE_SET_GROUPS = {"play": ("solver", "reward")}
+SCENE_SET_GROUPS = {"play": ("solver", "reward"), "train": ("solver", "reward")}
 """Groups a scene chooses itself (a liquid scene sets solver=liquid, each scene its reward): in
 those primary configs only the scene's choice is composed, other combinations are refused by
 design (test_scenes checks the refusal)."""
@@ -48,9 +49,21 @@ def _groups_used(name: str) -> list[str]:
     return [g for g in _compose(name).hydra.runtime.choices if not g.startswith("hydra/")]
 
 
+REFUSED_BY_DESIGN = {("train", "scene", "ballgame_winwin"), ("train", "scene", "ballgame_zerosum")}
+"""Options a primary config refuses in one line: training a ball game needs one network for both
+players, which the trainer does not have yet."""
+
+
 def _cases() -> list[tuple[str, str, str]]:
     return [(name, group, option) for name in PRIMARY_CONFIGS for group in _groups_used(name)
-            if group not in SCENE_SET_GROUPS.get(name, ()) for option in _group_options(group)]
+            if group not in SCENE_SET_GROUPS.get(name, ()) for option in _group_options(group)
+            if (name, group, option) not in REFUSED_BY_DESIGN]
+
+
+@pytest.mark.parametrize(("name", "group", "option"), sorted(REFUSED_BY_DESIGN))
+def test_refused_options_say_why_in_one_line(name: str, group: str, option: str) -> None:
+    with pytest.raises(ConfigError, match="not built yet"):
+        PRIMARY_CONFIGS[name](_compose(name, [f"{group}={option}"]))
 
 
 def test_primary_configs_are_the_yaml_files_at_the_top_of_conf() -> None:

@@ -117,13 +117,13 @@ def test_line_search_rejects_a_step_that_breaks_the_kl_bound() -> None:
     theta, dist, batch = _cubic_problem(1)
     st = trpo_step(dist, [theta], batch, 0.01, cg_iters=5, cg_damping=0.0, fisher_index=torch.arange(64),
                    line_search_steps=1, line_search_shrink=0.5, adaptive=True, delta_min=1e-4, delta_max=1.0)
-    assert not st.accepted and float(theta) == 0.0           # old parameters kept
+    assert not st.accepted and float(theta.detach()) == 0.0  # old parameters kept
     assert st.next_delta < 0.01                               # and the trust region shrinks
     theta, dist, batch = _cubic_problem(20)
     st = trpo_step(dist, [theta], batch, 0.01, cg_iters=5, cg_damping=0.0, fisher_index=torch.arange(64),
                    line_search_steps=20, line_search_shrink=0.5, adaptive=False, delta_min=1e-4, delta_max=1.0)
-    assert st.accepted and st.backtracks > 0 and st.kl <= 0.01 and float(theta) > 0.0
-    mean = float(theta + 100 * theta**3)
+    assert st.accepted and st.backtracks > 0 and st.kl <= 0.01 and float(theta.detach()) > 0.0
+    mean = float((theta + 100 * theta**3).detach())
     assert st.kl == pytest.approx(0.5 * mean**2, rel=1e-9)   # KL of unit Gaussians is half the squared shift
 
 

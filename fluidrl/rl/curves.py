@@ -9,6 +9,19 @@ from pathlib import Path
 import numpy as np
 
 
+def _save(fig, path: Path, title: str) -> Path:
+    """Title, layout, and the PNG written to a temporary name and renamed."""
+    import matplotlib.pyplot as plt
+
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)
+    return path
+
+
 def plot_learning_curve(history: list[dict[str, float]], path: Path, title: str, metric: str = "distance") -> Path:
     import matplotlib
 
@@ -38,13 +51,7 @@ def plot_learning_curve(history: list[dict[str, float]], path: Path, title: str,
         ax.plot(samples, [r.get(f"rollout/{metric}", np.nan) for r in history], color="C1")
         ax.set_ylabel(f"training {metric}")
     ax.set_xlabel("samples")
-    fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
-    return path
+    return _save(fig, path, title)
 
 
 def plot_seeds(csvs: list[Path], path: Path, title: str, metric: str = "distance", labels: list[str] | None = None) -> Path:
@@ -71,13 +78,7 @@ def plot_seeds(csvs: list[Path], path: Path, title: str, metric: str = "distance
             ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 0))
             ax.set_ylabel(f"evaluation {key}")
     axes[0].legend(fontsize=8)
-    fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
-    return path
+    return _save(fig, path, title)
 
 
 if __name__ == "__main__":
