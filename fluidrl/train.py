@@ -72,15 +72,16 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
             rec.close()
         return result.summary
 
+    start = _next_iteration(out) if train.resume else 0
     field_writer = None
     if train.save_fields:
         from fluidrl.log.hdf5 import ArrayAppender
 
-        name = "fields.h5" if not train.resume else f"fields_from_{_next_iteration(out):05d}.h5"
+        name = "fields.h5" if not train.resume else f"fields_from_{start:05d}.h5"
         field_writer = ArrayAppender(out / name, "field", attrs={"scene": scene.name, "config": json.dumps(
             {"scene": asdict(scene), "solver": asdict(solver), "algo": asdict(algo), "train": asdict(train)}, default=str),
             "units": "m/s, cell-centred (u, v), row 0 at the floor, zero outside a liquid"})
-    rrd = "train.rrd" if not train.resume else f"train_from_{_next_iteration(out):05d}.rrd"
+    rrd = "train.rrd" if not train.resume else f"train_from_{start:05d}.rrd"
     logger = RerunLogger(out / rrd, recording_id=f"{scene.name}-train-{train.seed}")
     trainer = Trainer(env, policy, algo, train, out, horizon, evaluate=evaluator,
                       meta={**run_meta(scene, solver), "seed": train.seed}, logger=logger, field_writer=field_writer)

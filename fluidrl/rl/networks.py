@@ -98,9 +98,10 @@ class FieldAutoencoder(nn.Module):
             cin = shapes[-1][0]
             enc += [nn.Conv2d(cin, ch, k, s, k // 2), act()]
             shapes.append((ch, _conv_out(shapes[-1][1], s), _conv_out(shapes[-1][2], s)))
-        for (k, ch, s), (cin_prev, *_), last in zip(reversed(spec), reversed(shapes[:-1]), [i == 0 for i in reversed(range(len(spec)))], strict=True):
-            dec += [nn.ConvTranspose2d(ch, cin_prev, k, s, k // 2, output_padding=s - 1)]
-            if not last:
+        for layer in reversed(range(len(spec))):   # mirrored: layer l maps its output back to its input
+            k, ch, s = spec[layer]
+            dec.append(nn.ConvTranspose2d(ch, shapes[layer][0], k, s, k // 2, output_padding=s - 1))
+            if layer > 0:
                 dec.append(act())
         self.conv_shape = shapes[-1]
         flat = int(np.prod(self.conv_shape))

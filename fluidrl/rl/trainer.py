@@ -13,6 +13,7 @@ import math
 import os
 import time
 from collections.abc import Callable
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -21,7 +22,7 @@ import torch
 
 from fluidrl.rl.checkpoint import check_meta, load, save_atomic
 from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
-from fluidrl.rl.networks import Policy, RunningNorm, to_tensors
+from fluidrl.rl.networks import Policy, RunningNorm
 from fluidrl.rl.rollout import Rollout, collect
 from fluidrl.rl.trpo import TrpoBatch, gae, trpo_step
 
@@ -60,19 +61,17 @@ def load_policy(run_dir: Path, expected: dict | None = None) -> tuple[Policy, di
 
 @dataclass
 class Timer:
+    """Wall time per named phase of an iteration, summed over its spans."""
+
     totals: dict[str, float]
 
+    @contextmanager
     def __call__(self, name: str):
-        timer = self
-
-        class _Span:
-            def __enter__(self):
-                self.t0 = time.perf_counter()
-
-            def __exit__(self, *exc):
-                timer.totals[name] = timer.totals.get(name, 0.0) + time.perf_counter() - self.t0
-
-        return _Span()
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.totals[name] = self.totals.get(name, 0.0) + time.perf_counter() - t0
 
 
 class Trainer:

@@ -197,16 +197,21 @@ class FluidVectorEnv(VectorEnv):
         res = sc.step(self._stepper.world_action(actions))
         done = res.terminated | res.truncated
         obs = sc.observe(0)
+        # the layout VectorEnv._add_info builds, made from whole arrays: every member has each
+        # reward term; an event is present (masked in) only where it happened
         infos: dict[str, Any] = {}
-        step_infos = self._stepper.infos(res, range(self.num_envs))
+        for k, v in res.terms.items():
+            infos[f"reward_{k}"], infos[f"_reward_{k}"] = v[:, 0].copy(), np.ones(self.num_envs, dtype=bool)
+        for k, v in res.events.items():
+            hit = v != 0
+            if hit.any():
+                infos[k], infos[f"_{k}"] = np.where(hit, v, 0.0), hit
         if done.any():
             ended = np.flatnonzero(done)
-            for b in ended:
-                infos = self._add_info(infos, {"final_obs": _take(obs, b), "final_info": step_infos[b]}, int(b))
+            for b, info in zip(ended, self._stepper.infos(res, ended), strict=True):
+                infos = self._add_info(infos, {"final_obs": _take(obs, b), "final_info": info}, int(b))
             sc.reset(ended)
             fresh = sc.observe(0)
             for k in obs:
                 obs[k][ended] = fresh[k][ended]
-        for b in range(self.num_envs):
-            infos = self._add_info(infos, {k: v for k, v in step_infos[b].items() if k != "episode_metrics"}, b)
         return obs, res.reward[:, 0].copy(), res.terminated.copy(), res.truncated.copy(), infos
