@@ -7,16 +7,19 @@ Each command is a Hydra job with its own primary config in ``conf/`` (``fluidrl 
    combination of a ``--multirun`` sweep), then converted to typed objects through
    ``fluidrl.app``. Any problem (bad override syntax, unknown key, wrong type, value out of range)
    prints one line, ``fluidrl: <what to change>``, on stderr and exits with status 2 before Hydra
-   creates a run directory.
+   creates a run directory. So does a run directory that cannot be one (a file, not writable), is
+   in use by a running job, or holds a finished run's results (unless ``overwrite=true``).
 2. **Run.** The same overrides go to a ``@hydra.main`` task function, so Hydra makes the run
-   directory (``outputs/<date>/<time>-<command>``, sweeps under ``outputs/multirun/``), sets up
-   logging and launches the jobs; the task hands the composed config and that directory to
-   ``fluidrl.app``.
+   directory (``outputs/<date>/<time>-<command>``, the time to the microsecond; sweeps under
+   ``outputs/multirun/``), sets up logging and launches the jobs; the task hands the composed
+   config and that directory to ``fluidrl.app``. Ctrl-C stops a run with one line saying what it
+   kept and exit status 130.
 """
 
 from __future__ import annotations
 
 import itertools
+import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -25,6 +28,8 @@ from typing import Any, NoReturn
 
 EXIT_USAGE = 2
 """Exit status for a bad command line or config (the same as argparse's)."""
+EXIT_INTERRUPTED = 130
+"""Exit status after Ctrl-C (128 + SIGINT, as a shell reports it)."""
 
 
 @dataclass(frozen=True)
@@ -44,7 +49,12 @@ class Command:
     """Function of fluidrl.app that runs the job: ``run(cfg, output_dir)``."""
     examples: tuple[str, ...] = ()
     results: tuple[str, ...] = ()
-    """Files that mark a directory as holding this command's results: a run into it is refused."""
+    """Files that mark a directory as holding this command's results: a run into it is refused
+    unless ``overwrite=true``."""
+    holds: str = "a finished run's results"
+    """What a directory with those files holds, in the refusal's words."""
+    continue_hint: str = ""
+    """How to continue such a run instead of replacing it (said in the refusal)."""
 
 
 COMMANDS = {
@@ -54,6 +64,7 @@ COMMANDS = {
         check="bench_job",
         run="run_bench",
         examples=("fluidrl bench", "fluidrl bench solver.nx=320 bench.mode=full", "fluidrl bench --cfg job"),
+        results=("bench.json",),
     ),
     "play": Command(
         summary="run a scene under a controller: task metrics, frames/s, Rerun recording (+ MP4)",
@@ -64,6 +75,7 @@ COMMANDS = {
                   "fluidrl play scene=music controller=random episodes=20",
                   "fluidrl play scene=balance_liquid_ball video=true",
                   "fluidrl play controller=outputs/<date>/<time>-train solver.nx=80 solver.ny=48"),
+        results=("play.json",),
     ),
     "train": Command(
         summary="train a controller by TRPO and the autoencoder (Algorithm 1): checkpoints, curves, Rerun",
@@ -74,6 +86,8 @@ COMMANDS = {
                   "fluidrl train policy=paper algo=paper solver.nx=160 solver.ny=96",
                   "fluidrl train resume=outputs/<date>/<time>-train"),
         results=("trainer.pt",),
+        holds="a training run",
+        continue_hint="resume={dir} to continue it, ",
     ),
 }
 
@@ -140,11 +154,17 @@ def _split_args(name: str, args: Sequence[str]) -> tuple[list[str], list[str], b
                 value = next(it, None)
                 if value is None:
                     _fail(f"option {opt} needs a value (see 'fluidrl {name} --help')")
+            if opt in ("--cfg", "-c") and value not in _CFG_PARTS:
+                _fail(f"option {opt} must be one of {', '.join(_CFG_PARTS)}, got {value!r}")
             flags.append(value)
         elif eq:
             _fail(f"option {opt} takes no value, got {arg}")
     multirun = "-m" in flags or "--multirun" in flags
     return overrides, flags, multirun
+
+
+_CFG_PARTS = ("job", "hydra", "all")
+"""What ``--cfg`` prints (Hydra's choices)."""
 
 
 def _describe(exc: BaseException) -> str:
@@ -201,27 +221,77 @@ def _check(command: Command, overrides: list[str], multirun: bool) -> None:
                 parsed = parser.parse_override(ov)
             except HydraException as exc:
                 _fail(f"cannot parse override {ov!r}: {str(exc).strip() or 'syntax error'}")
+            if not parsed.key_or_group:
+                _fail(f"cannot parse override {ov!r}: no key before '=' (write key=value)")
             if parsed.is_sweep_override() and not multirun:
                 _fail(f"{ov} is a sweep: add -m (--multirun) for one job per value, or write key=[a,b] for a list")
         jobs = _expand_sweeps(overrides, parser) if multirun else [overrides]
-        for ov in overrides:
-            key, _, value = ov.partition("=")
-            if key == "hydra.run.dir" and any((Path(value) / name).exists() for name in command.results):
-                _fail(f"hydra.run.dir={value} already holds a training run; give resume={value} to continue it, "
-                      "or another directory")
-        for job in jobs:
+        for num, job in enumerate(jobs):
             try:
-                check(compose(command.config_name, overrides=job))
+                # with Hydra's own node (which the checks skip), to find the run directory too
+                cfg = compose(command.config_name, overrides=[*job, f"hydra.job.num={num}"], return_hydra_config=True)
+                check(cfg)
+                key, directory = _run_dir(cfg, multirun)
+                _check_run_dir(command, key, directory, _app_function("run_config")(cfg).overwrite)
+                resume = cfg.get("resume", "")
+                if resume:
+                    _check_not_in_use("resume", Path(resume))
             except ConfigError as exc:
                 _fail(str(exc))
             except (HydraException, OmegaConfBaseException) as exc:
                 _fail(_describe(exc))
 
 
+def _run_dir(cfg: Any, multirun: bool) -> tuple[str, Path]:
+    """The key that sets a job's run directory, and the directory Hydra will make for it.
+
+    A default directory is named after the time, resolved here and again by Hydra a moment
+    later; only a directory given by hand (which has no time in it) names the same place twice.
+    """
+    if multirun:
+        return "hydra.sweep.dir", Path(cfg.hydra.sweep.dir) / str(cfg.hydra.sweep.subdir)
+    value = cfg.hydra.run.dir
+    if value in ("", None):
+        from fluidrl.solver.config import ConfigError
+
+        raise ConfigError("hydra.run.dir is empty; give a directory ('.' for the working directory)")
+    return "hydra.run.dir", Path(value)
+
+
+def _check_run_dir(command: Command, key: str, directory: Path, overwrite: bool) -> None:
+    """Refuse a run directory that cannot be one, is in use, or holds a finished run's results."""
+    from fluidrl.solver.config import ConfigError
+
+    if directory.exists() and not directory.is_dir():
+        raise ConfigError(f"{key}={directory} is a file, not a directory")
+    parent = next((p for p in (directory, *directory.parents) if p.exists()), Path("."))
+    if not parent.is_dir():
+        raise ConfigError(f"{key}={directory}: {parent} is a file, not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ConfigError(f"{key}={directory}: {parent} is not writable")
+    _check_not_in_use(key, directory)
+    done = [name for name in command.results if (directory / name).exists()]
+    if done and not overwrite:
+        hint = command.continue_hint.format(dir=directory)
+        raise ConfigError(f"{key}={directory} already holds {command.holds} ({', '.join(done)}); give {hint}"
+                          "another directory, or overwrite=true to replace it")
+
+
+def _check_not_in_use(key: str, directory: Path) -> None:
+    from fluidrl.log.files import RunDirLock
+    from fluidrl.solver.config import ConfigError
+
+    pid = RunDirLock.held_by_other(directory)
+    if pid is not None:
+        raise ConfigError(f"{key}={directory} is in use by a running fluidrl job (pid {pid}); wait for it or give "
+                          "another directory")
+
+
 def _group_help(command: Command) -> list[str]:
     """The config groups a command composes, each with its choice and the options on offer."""
     from hydra import compose, initialize_config_module
     from hydra.core.global_hydra import GlobalHydra
+    from omegaconf import OmegaConf
 
     from fluidrl.app import CONFIG_MODULE
 
@@ -234,8 +304,11 @@ def _group_help(command: Command) -> list[str]:
                 continue
             options = ", ".join(loader.get_group_options(group))
             lines.append(f"  {group}={choice}  (options: {options})")
-        sections = [f"  {key}: {', '.join(map(str, cfg[key]))}" for key in cfg if key != "hydra"]
-    return ["config groups (conf/<group>/<option>.yaml):", *lines, "", "sections and their keys:", *sections]
+        keys = [key for key in cfg if key != "hydra"]
+        sections = [f"  {key}: {', '.join(map(str, cfg[key]))}" for key in keys if OmegaConf.is_dict(cfg[key])]
+        top = [key for key in keys if not OmegaConf.is_dict(cfg[key])]
+    return ["config groups (conf/<group>/<option>.yaml):", *lines, "", "sections and their keys:", *sections,
+            *([f"  top-level keys: {', '.join(top)}"] if top else [])]
 
 
 def _command_help(name: str, command: Command) -> str:
@@ -289,8 +362,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         argv: The arguments after the program name (default: ``sys.argv[1:]``).
 
     Returns:
-        The exit status: 0, or 2 when no command is given. Bad commands and configs exit through
-        SystemExit with status 2; a job that fails inside Hydra exits with status 1.
+        The exit status: 0, 2 when no command is given, 130 after Ctrl-C. Bad commands and configs
+        exit through SystemExit with status 2; a job that fails inside Hydra exits with status 1.
     """
     args = list(sys.argv[1:] if argv is None else argv)
     if not args:
@@ -313,7 +386,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     overrides, flags, multirun = _split_args(name, rest)
     _check(command, overrides, multirun)
-    _run(command, overrides, flags)
+    try:
+        _run(command, overrides, flags)
+    except KeyboardInterrupt as exc:
+        # fluidrl.log.files.Interrupted says what the run kept; a bare Ctrl-C (before the run
+        # started writing) has nothing to say
+        kept = str(exc).strip()
+        print(f"fluidrl: interrupted{'; ' + kept if kept else ''}", file=sys.stderr)
+        return EXIT_INTERRUPTED
     return 0
 
 

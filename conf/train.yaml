@@ -9,6 +9,7 @@ defaults:
   - policy: default
   - algo: trpo
   - _self_
+  - optional recipe: ${scene}   # conf/recipe/<scene>.yaml: the scene's training settings, where it has them
   - override hydra/output: fluidrl
 
 solver:

@@ -15,16 +15,25 @@ Importing this module registers the structured schemas with Hydra's ConfigStore:
   ``fluidrl.scenes``, the base of ``conf/scene_base/*.yaml``;
 - ``<kind>_reward_schema``: the reward weights of ``fluidrl.scenes.rewards``, the base of
   ``conf/reward/*.yaml``;
+- ``run_keys``: the keys of :class:`RunConfig` (``overwrite``) at their defaults, which
+  ``conf/hydra/output/fluidrl.yaml`` places at the top level of every command's config;
 
 So composing a config refuses an unknown key or a value of the wrong type, and converting a section
-with :func:`solver_config` / :func:`bench_config` checks it again and runs each dataclass's
-``__post_init__``: every problem surfaces as :class:`~fluidrl.solver.config.ConfigError` with one
-line naming the key.
+with :func:`solver_config` / :func:`bench_config` checks it again, refuses a number that is not
+finite and runs each dataclass's ``__post_init__``. The ``*_job`` functions then check every rule
+between the sections (what the scene and the solver would refuse when built, the stability limit,
+the memory the run needs) without building anything: every problem surfaces as
+:class:`~fluidrl.solver.config.ConfigError` with one line naming the key, before a run directory
+exists.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import os
+from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -36,14 +45,32 @@ from fluidrl.bench.config import BenchConfig
 from fluidrl.play import CONTROLLERS, PlayConfig
 from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
 from fluidrl.scenes import SCENE_KINDS, scene_classes
+from fluidrl.scenes.env import ACTION_SPACE
 from fluidrl.scenes.rewards import REWARDS
-from fluidrl.solver.config import ConfigError, SolverConfig
+from fluidrl.solver.config import ConfigError, SolverConfig, check_finite, check_stability
 from fluidrl.solver.spec import BodySpec
 
 CONFIG_MODULE = "fluidrl.conf"
 """The package holding the YAML configs (``conf/`` in the source tree)."""
 
 _T = TypeVar("_T")
+
+
+@dataclass
+class RunConfig:
+    """What every command's run directory obeys (top-level keys, ``fluidrl play overwrite=true``)."""
+
+    overwrite: bool = False
+    """Run into a directory that holds a finished run's results (play.json, bench.json, a training
+    run's trainer.pt), replacing them; without it such a directory is refused."""
+
+
+RUN_KEYS = tuple(f.name for f in dataclasses.fields(RunConfig))
+
+
+def run_config(cfg: DictConfig) -> RunConfig:
+    """The typed run keys of a composed config (absent keys take their defaults)."""
+    return _to_typed(RunConfig, {k: cfg[k] for k in RUN_KEYS if k in cfg}, "")
 
 
 def register_configs() -> None:
@@ -55,6 +82,8 @@ def register_configs() -> None:
     cs.store(name="body_schema", node=BodySpec)
     cs.store(name="policy_schema", node=PolicyConfig)
     cs.store(name="algo_schema", node=AlgoConfig)
+    # plain values, not the dataclass: placed at the top level, a schema would type the whole config
+    cs.store(name="run_keys", node=dataclasses.asdict(RunConfig()))
     for kind in SCENE_KINDS:
         cs.store(name=f"{kind}_scene_schema", node=scene_classes(kind)[0])
     for kind, schema in REWARDS.items():
@@ -90,6 +119,7 @@ def _to_typed(schema: type[_T], cfg: Any, key: str) -> _T:
         raise ConfigError(f"{_full_key(key, exc)}: {_first_line(exc)}") from None
     obj = OmegaConf.to_object(typed)
     assert isinstance(obj, schema)
+    check_finite(obj, key)
     return obj
 
 
@@ -114,7 +144,7 @@ def _first_line(exc: BaseException) -> str:
 def _refuse_unknown_sections(cfg: DictConfig, sections: tuple[str, ...]) -> None:
     """The primary configs have no schema of their own; refuse a stray top-level key by hand."""
     for key in cfg:
-        if key not in sections and key != "hydra":
+        if key not in sections and key != "hydra" and key not in RUN_KEYS:
             raise ConfigError(f"unknown key {key} (the sections are {', '.join(sections)})")
 
 
@@ -168,7 +198,24 @@ def bench_job(cfg: DictConfig) -> tuple[BenchConfig, SolverConfig]:
         ConfigError: Any section is invalid, or there is a top-level key besides bench and solver.
     """
     _refuse_unknown_sections(cfg, ("bench", "solver"))
-    return bench_config(cfg.bench), solver_config(cfg.solver)
+    bench, solver = bench_config(cfg.bench), solver_config(cfg.solver)
+    for key in ("ball", "cross"):
+        body_spec(cfg.bench[key], f"bench.{key}")
+    run_config(cfg)
+    check_dump_dir(solver)
+    from fluidrl.bench import cases
+
+    # The solver's dt and grid drive the smoke jet, coupled-body and liquid cases, each at the
+    # cases' jet speed; the other cases pick their own dt from a CFL number.
+    check_stability(solver, cases.smoke_jet_flow().jets[0].speed, "the bench cases' jets")
+    starts = ((0.5 * solver.width, cases.DROP_HEIGHT), cases.BODY_START)
+    for key, (x, y) in ((key, start) for key in ("ball", "cross") for start in starts):
+        r = getattr(bench, key).bounding_radius
+        if not (r < x < solver.width - r and r < y < solver.height - r):
+            raise ConfigError(f"bench.{key}: a body of bounding radius {r:g} m does not fit the {solver.width:g} x "
+                              f"{solver.height:g} m domain at its start ({x:g}, {y:g}) m")
+    estimate_memory(solver, {"bench.batch": bench.batch})
+    return bench, solver
 
 
 def run_bench(cfg: DictConfig, output_dir: str | Path) -> dict:
@@ -189,7 +236,87 @@ def run_bench(cfg: DictConfig, output_dir: str | Path) -> dict:
     from fluidrl.bench.solver_bench import run
 
     scenes = {name: compose_scene(name) for name in bench.scenes} if "scenes" in bench.cases else None
-    return run(bench=bench, solver=solver, output_dir=Path(output_dir), scenes=scenes)
+    with run_directory(Path(output_dir)):
+        return run(bench=bench, solver=solver, output_dir=Path(output_dir), scenes=scenes)
+
+
+# ----------------------------------------------------------------------------------------------
+# what every run checks and holds: the dump directory, memory, its run directory
+# ----------------------------------------------------------------------------------------------
+def check_dump_dir(solver: SolverConfig) -> None:
+    """Refuse a blow-up dump directory that could not be written ("." is the run's own)."""
+    path = Path(solver.blowup.dump_dir)
+    if solver.blowup.dump_dir == ".":
+        return
+    if path.exists() and not path.is_dir():
+        raise ConfigError(f"solver.blowup.dump_dir={path} is a file, not a directory")
+    parent = next((p for p in (path, *path.parents) if p.exists()), Path("."))
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ConfigError(f"solver.blowup.dump_dir={path}: {parent} is not writable")
+
+
+MEMORY_FRACTION = 0.5
+"""A run may ask for at most this share of the machine's memory (the rest is the system's, the
+Python process's own ~1 GB, and any other run beside it)."""
+
+SOLVER_BYTES_PER_CELL = 700
+"""Bytes per (nx + 3)(ny + 3) cells per simulation of a scene and its solver. Measured on
+balance_smoke_cross (the largest of the shipped scenes), 640 x 384, B = 4, after two steps: 490
+bytes of arrays and 645 of resident memory (the process's RSS growth) per cell and simulation;
+rounded up. ``tests/test_configs.py`` counts every scene's arrays against it."""
+
+
+def machine_memory() -> int:
+    """Physical memory of this machine, bytes."""
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+
+
+def estimate_memory(solver: SolverConfig, batches: dict[str, int], extra: dict[str, int] | None = None) -> int:
+    """Bytes a run's solvers (and buffers) will hold; refused above MEMORY_FRACTION of the machine.
+
+    Args:
+        solver: The grid.
+        batches: The key that sets each batch of simulations built -> its size
+            (``{"episodes": 4}``).
+        extra: Other large buffers: the keys that size them -> bytes.
+
+    Raises:
+        ConfigError: One line naming the grid and batch keys and the estimate.
+    """
+    cells = (solver.nx + 3) * (solver.ny + 3)
+    total = sum(SOLVER_BYTES_PER_CELL * cells * b for b in batches.values()) + sum((extra or {}).values())
+    limit = MEMORY_FRACTION * machine_memory()
+    if total > limit:
+        keys = ", ".join(["solver.nx", "solver.ny", *batches, *(extra or {})])
+        raise ConfigError(f"{keys}: the run would hold about {total / 2**30:.3g} GiB, more than "
+                          f"{MEMORY_FRACTION:.0%} of this machine's {machine_memory() / 2**30:.3g} GiB; use a smaller "
+                          "grid or batch")
+    return total
+
+
+@contextlib.contextmanager
+def run_directory(directory: Path) -> Iterator[list[str]]:
+    """Hold a run directory for one run: its lock (a second run into it is refused), then the
+    temporary files a killed run left there, taken in hand (``fluidrl.log.files``).
+
+    Yields:
+        What was done with the stale files, one line each.
+
+    Raises:
+        ConfigError: Another live process writes into the directory.
+    """
+    from fluidrl.log.files import RunDirLock, clean_stale_temporaries
+
+    try:
+        lock = RunDirLock(directory)
+    except BlockingIOError:
+        raise ConfigError(f"{directory} is in use by another run (pid {RunDirLock.held_by_other(directory)}); "
+                          "give another hydra.run.dir") from None
+    with lock:
+        cleaned = clean_stale_temporaries(directory)
+        for line in cleaned:
+            print(f"{directory}: a stopped run's {line}")
+        yield cleaned
 
 
 # ----------------------------------------------------------------------------------------------
@@ -209,15 +336,37 @@ def scene_job(cfg: DictConfig, sections: tuple[str, ...] = ("scene", "reward", "
     kind = cfg.scene.get("kind", None)
     if kind not in SCENE_KINDS:
         raise ConfigError(f"scene.kind must be one of {tuple(SCENE_KINDS)}, got {kind!r}")
-    scene = _to_typed(scene_classes(kind)[0], cfg.scene, "scene")
+    scene = _scene_config(kind, cfg.scene)
     rkind = cfg.reward.get("kind", None)
     if rkind not in REWARDS:
         raise ConfigError(f"reward.kind must be one of {tuple(REWARDS)}, got {rkind!r}")
     reward = _to_typed(REWARDS[rkind], cfg.reward, "reward")
     scene.body.validate("scene.body")
-    scene.validate(solver.width, solver.height)
-    reward.validate()
+    scene_classes(kind)[1].check(scene, reward, solver)
+    check_dump_dir(solver)
     return scene, reward, solver
+
+
+def _scene_config(kind: str, cfg_scene: Any):
+    """The scene section typed by the schema of its kind; a kind changed by hand (``scene.kind=music``
+    on a balance scene) is refused by naming the kind the keys belong to and the way to pick a
+    scene of the asked kind, not by the first key that the asked kind lacks."""
+    try:
+        return _to_typed(scene_classes(kind)[0], cfg_scene, "scene")
+    except ConfigError as exc:
+        if not str(exc).startswith("unknown key"):
+            raise
+        for other in SCENE_KINDS:
+            if other == kind:
+                continue
+            try:
+                _to_typed(scene_classes(other)[0], {**OmegaConf.to_container(cfg_scene), "kind": other}, "scene")
+            except ConfigError:
+                continue
+            raise ConfigError(f"scene.kind={kind}: the scene's keys are a {other} scene's ({exc}); pick a {kind} "
+                              "scene with scene=<name> (the options: 'fluidrl play --help') instead of changing "
+                              "scene.kind") from None
+        raise
 
 
 def compose_scene(scene: str, overrides: tuple[str, ...] | list[str] = ()):
@@ -270,10 +419,19 @@ def play_job(cfg: DictConfig):
     scene, reward, solver = scene_job(cfg, ("scene", "reward", "solver", *_PLAY_KEYS))
     play = _to_typed(PlayConfig, {k: cfg[k] for k in _PLAY_KEYS}, "")
     play.validate()
+    run_config(cfg)
     if play.controller not in CONTROLLERS:
         from fluidrl.train import check_controller
 
         check_controller(play.controller, scene, solver)
+    extra = {}
+    if play.video:
+        # the frames of episode 0 are kept until the MP4 is written: FRAME_SCALE^2 RGB pixels a cell
+        from fluidrl.scenes.render import FRAME_SCALE
+
+        frames = scene.steps // max(1, round(1.0 / (solver.dt * play.video_fps))) + 1
+        extra["video=true"] = 3 * FRAME_SCALE**2 * solver.nx * solver.ny * frames
+    estimate_memory(solver, {"episodes": play.episodes}, extra)
     return play, scene, reward, solver
 
 
@@ -284,7 +442,8 @@ def run_play(cfg: DictConfig, output_dir: str | Path) -> dict:
         solver = dataclasses.replace(solver, blowup=dataclasses.replace(solver.blowup, dump_dir=str(output_dir)))
     from fluidrl.play import run
 
-    return run(play=play, scene=scene, reward=reward, solver=solver, output_dir=Path(output_dir))
+    with run_directory(Path(output_dir)):
+        return run(play=play, scene=scene, reward=reward, solver=solver, output_dir=Path(output_dir))
 
 
 _TRAIN_KEYS = tuple(f.name for f in dataclasses.fields(TrainConfig))
@@ -305,10 +464,13 @@ def train_job(cfg: DictConfig):
     if scene.kind in TWO_PLAYER_KINDS:
         raise ConfigError(f"scene.kind={scene.kind}: training one network for both players of a ball game on mirrored "
                           "observations is not built yet; train a balance scene or music")
+    n_act = ACTION_SPACE.shape[0]
+    if policy.mean_init and len(policy.mean_init) != n_act:
+        raise ConfigError(f"policy.mean_init: empty or {n_act} values (track, tilt, on/off), got {list(policy.mean_init)}")
     if policy.encoder != "none" and scene.observation != "field":
         raise ConfigError(f"policy.encoder={policy.encoder} needs scene.observation=field (or policy=mlp)")
-    if train.pretrain and not Path(train.pretrain).is_file():
-        raise ConfigError(f"pretrain: no file {train.pretrain}")
+    if train.pretrain:
+        _check_field_file(train.pretrain)
     if train.resume:
         from fluidrl.rl.checkpoint import check_meta, load
         from fluidrl.train import run_meta
@@ -316,7 +478,30 @@ def train_job(cfg: DictConfig):
         meta = load(Path(train.resume) / "trainer.pt", "resume")["meta"]
         check_meta(meta, {"policy": dataclasses.asdict(policy), **run_meta(scene, solver), "seed": train.seed,
                           "update_encoder": algo.update_encoder}, "resume")
+    run_config(cfg)
+    horizon = algo.horizon or scene.steps
+    samples = horizon * algo.trajectories
+    field = 4 * 2 * solver.nx * solver.ny if scene.observation == "field" else 0
+    # a rollout's sampled fields (float32, 2 x ny x nx each) are held as an array and as a tensor,
+    # and the autoencoder keeps ae_window - 1 iterations of them besides
+    estimate_memory(solver, {"algo.trajectories": algo.trajectories, "eval_episodes": train.eval_episodes},
+                    {"algo.horizon": field * samples * (algo.ae_window + 1)})
     return train, algo, policy, scene, reward, solver
+
+
+def _check_field_file(path: str) -> None:
+    """Refuse a ``pretrain`` file that is not an HDF5 file of fields (``save_fields=true`` writes one)."""
+    import h5py
+
+    if not Path(path).is_file():
+        raise ConfigError(f"pretrain: no file {path}")
+    try:
+        with h5py.File(path, "r") as f:
+            ok = "field" in f and f["field"].ndim == 4
+    except OSError as exc:
+        raise ConfigError(f"pretrain: {path} is not an HDF5 file ({exc})") from None
+    if not ok:
+        raise ConfigError(f"pretrain: {path} holds no dataset 'field' of shape (samples, 2, ny, nx)")
 
 
 def run_train(cfg: DictConfig, output_dir: str | Path) -> dict:
@@ -329,8 +514,10 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> dict:
     # Evaluations score every run on one scale, the scene's own reward file (Tables 2-4's weights),
     # whatever weights it trained on: the paper's rescaled reward of Section 5.5.
     eval_reward = compose_scene(scene.name)[1] if scene.name in _scene_files() else reward
-    return run(train=train, algo=algo, policy=policy, scene=scene, reward=reward, solver=solver,
-               output_dir=Path(output_dir), eval_reward=eval_reward)
+    # a resumed run writes into the run it continues
+    with run_directory(Path(train.resume) if train.resume else Path(output_dir)):
+        return run(train=train, algo=algo, policy=policy, scene=scene, reward=reward, solver=solver,
+                   output_dir=Path(output_dir), eval_reward=eval_reward, overwrite=run_config(cfg).overwrite)
 
 
 def _scene_files() -> set[str]:

@@ -3,12 +3,16 @@ paced in real time; prints each episode's task metrics, their means with 95 % in
 frames per second; writes a Rerun recording of episode 0 (fields, body, jets, markers, each reward
 term) and, with ``video=true``, an MP4 of it.
 
+The results appear when the run completes, each file atomically: ``play.json``, ``play.rrd`` (and
+``play.mp4``). A run stopped by Ctrl-C or an error keeps ``play.partial.rrd`` and
+``play.partial.json`` (the episodes that had ended, ``"interrupted": true``) instead, so an
+unfinished run never takes a finished run's names.
+
 Every player of a ball game is driven by the same controller, each in its own (mirrored) frame.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import time
 from dataclasses import asdict, dataclass
@@ -16,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fluidrl.log.files import Interrupted, write_json_atomic
 from fluidrl.solver.config import ConfigError, _check
 
 CONTROLLERS = ("random", "scripted", "idle")
@@ -41,6 +46,7 @@ class PlayConfig:
                 raise ConfigError(f"controller must be one of {CONTROLLERS} or a run directory with a trained "
                                   f"policy.pt (fluidrl train writes one), got {self.controller!r}")
         _check(1 <= self.episodes <= 256, "episodes", "in [1, 256]", self.episodes)
+        _check(self.seed >= 0, "seed", ">= 0 (episode k starts from seed + k)", self.seed)
         _check(self.record_every >= 1, "record_every", ">= 1", self.record_every)
         _check(1 <= self.video_fps <= 120, "video_fps", "in [1, 120]", self.video_fps)
 
@@ -116,11 +122,17 @@ def run(play: PlayConfig, scene, reward, solver, output_dir: Path) -> dict:
             ended0[0] = True
 
     ended0 = [False]
+    finished: dict[int, dict] = {}
     try:
-        result = evaluate(sc, [controller] * sc.n_agents, seed=play.seed, on_step=on_step)
-    finally:
-        if log is not None:
-            log.close()
+        result = evaluate(sc, [controller] * sc.n_agents, seed=play.seed, on_step=on_step,
+                          on_episode=finished.__setitem__)
+    except BaseException as exc:
+        kept = _keep_partial(output_dir, play, scene, log, finished, int(sc.step_index.max()), exc)
+        if isinstance(exc, KeyboardInterrupt):
+            raise Interrupted(kept) from None
+        raise
+    if log is not None:
+        log.close()
     table = Table(title=f"{scene.name}: {play.controller} controller, {play.episodes} episodes from seed {play.seed}")
     keys = list(result.summary)
     table.add_column("episode")
@@ -138,10 +150,23 @@ def run(play: PlayConfig, scene, reward, solver, output_dir: Path) -> dict:
     if play.video and frames:
         out["video"] = str(write_mp4(output_dir / "play.mp4", frames, play.video_fps))
         console.print(f"video: {out['video']} ({len(frames)} frames)")
-    _write_json(output_dir / "play.json", out)
+    write_json_atomic(output_dir / "play.json", out)
     if log is not None:
         console.print(f"recording: {output_dir / 'play.rrd'}  (rerun {output_dir / 'play.rrd'})")
     return out
+
+
+def _keep_partial(output_dir: Path, play: PlayConfig, scene, log, finished: dict, step: int, exc: BaseException) -> str:
+    """Keep what a stopped run has, under names that say partial; returns one line saying what."""
+    kept = []
+    if log is not None:
+        kept.append(str(log.close(partial=True)))
+    episodes = [{"seed": play.seed + k, **m} for k, m in sorted(finished.items())]
+    path = write_json_atomic(output_dir / "play.partial.json", {
+        "scene": scene.name, "controller": play.controller, "interrupted": True, "stopped_by": type(exc).__name__,
+        "step": step, "episodes_finished": len(episodes), "episodes": episodes, "play": asdict(play)})
+    kept.append(str(path))
+    return f"play stopped at step {step} with {len(episodes)} of {play.episodes} episodes ended; kept {', '.join(kept)}"
 
 
 def write_mp4(path: Path, frames: list[np.ndarray], fps: int) -> Path:
@@ -155,8 +180,3 @@ def write_mp4(path: Path, frames: list[np.ndarray], fps: int) -> Path:
     os.replace(tmp, path)
     return path
 
-
-def _write_json(path: Path, data: dict) -> None:
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(data, indent=2))
-    os.replace(tmp, path)

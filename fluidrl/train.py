@@ -6,16 +6,21 @@ the Rerun recording and the progress bar, and hands them to :class:`fluidrl.rl.t
 A run directory holds ``policy.pt`` (for ``fluidrl play controller=<run dir>``), ``trainer.pt``,
 ``metrics.csv``, ``learning_curve.png``, ``train.json``, ``train.rrd`` and one recorded
 evaluation episode per evaluation under ``episodes/``.
+
+The checkpoints, the metrics and the curve are replaced atomically after every iteration, so a run
+killed at any moment resumes (``resume=<run dir>``) from the last finished iteration, losing at
+most the one in progress. ``train.json`` appears when the run completes. A run stopped by Ctrl-C
+or an error keeps its recordings as ``*.partial.rrd`` (``*.partial.h5`` for the fields).
 """
 
 from __future__ import annotations
 
 import gc
 import json
-import os
 from dataclasses import asdict
 from pathlib import Path
 
+from fluidrl.log.files import Interrupted, write_json_atomic
 from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
 from fluidrl.runtime import ThreadPolicy, set_threads
 from fluidrl.solver.config import ConfigError
@@ -30,8 +35,9 @@ def run_meta(scene, solver) -> dict:
 
 
 def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, reward, solver, output_dir: Path,
-        eval_reward=None) -> dict:
-    """Train; ``eval_reward`` (default: ``reward``) scores the evaluations."""
+        eval_reward=None, overwrite: bool = False) -> dict:
+    """Train; ``eval_reward`` (default: ``reward``) scores the evaluations. A directory that holds a
+    training run is refused unless ``train.resume`` continues it or ``overwrite`` replaces it."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from fluidrl.log.rerun_log import RerunLogger
@@ -45,8 +51,9 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     threads = set_threads(ThreadPolicy(solver.threads, train.torch_threads))
     out = Path(train.resume) if train.resume else Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    if not train.resume and (out / "trainer.pt").exists():
-        raise ConfigError(f"{out} already holds a training run; give resume={out} to continue it, or another directory")
+    if not train.resume and not overwrite and (out / "trainer.pt").exists():
+        raise ConfigError(f"{out} already holds a training run; give resume={out} to continue it, another directory, "
+                          "or overwrite=true to replace it")
     env = FluidVectorEnv(build_scene(scene, reward, solver, batch=algo.trajectories))
     horizon = algo.horizon or scene.steps
     metric = TASK_METRIC.get(scene.kind, "return")
@@ -66,10 +73,8 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
                 log_scene_frame(rec, s, res, 0)
             ended[0] = ended[0] or bool(res.terminated[0] or res.truncated[0])
 
-        try:
+        with rec:   # an interrupted evaluation keeps eval_<k>.partial.rrd
             result = evaluate(eval_scene, [lambda obs, sc, agent: act(obs)], seed=train.eval_seed, on_step=on_step)
-        finally:
-            rec.close()
         return result.summary
 
     start = _next_iteration(out) if train.resume else 0
@@ -122,10 +127,20 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
             gc.collect()
             gc.freeze()
             trainer.run(on_iteration)
-    finally:
-        logger.close()
+    except BaseException as exc:
+        kept = [str(logger.close(partial=True))]
         if field_writer is not None:
-            field_writer.close()
+            kept.append(str(field_writer.close(partial=True)))
+        if isinstance(exc, KeyboardInterrupt):
+            done = trainer.iteration
+            last = (f"{done} iterations checkpointed in {out / 'trainer.pt'}; resume={out} continues from there"
+                    if done > 0 else "no iteration finished")
+            raise Interrupted(f"train stopped in iteration {done + 1} of {algo.iterations}: {last}; kept "
+                              f"{', '.join(kept)}") from None
+        raise
+    logger.close()
+    if field_writer is not None:
+        field_writer.close()
     history = trainer.history
     plot_learning_curve(history, out / "learning_curve.png", title, metric)
     last_eval = next((r for r in reversed(history) if "eval/return" in r), {})
@@ -138,9 +153,7 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
         "eval": {k[5:]: v for k, v in last_eval.items() if k.startswith("eval/")},
         "run_dir": str(out),
     }
-    tmp = out / ".train.json.tmp"
-    tmp.write_text(json.dumps(summary, indent=2))
-    os.replace(tmp, out / "train.json")
+    write_json_atomic(out / "train.json", summary)
     ev = summary["eval"]
     line = ", ".join(f"{k} {ev[k]:.3g} [{ev[k + '_low']:.3g}, {ev[k + '_high']:.3g}]" for k in ev
                      if not k.endswith(("_low", "_high")))
@@ -160,7 +173,8 @@ def check_controller(run_dir: str, scene, solver) -> None:
     """Refuse, in one line, a run directory whose policy was trained on another scene or grid."""
     from fluidrl.rl.checkpoint import load
 
-    meta = load(Path(run_dir) / "policy.pt", "controller")["meta"]
+    data = load(Path(run_dir) / "policy.pt", "controller")
+    meta = data["meta"]
     want = run_meta(scene, solver)
     for key, value in want.items():
         if meta.get(key) != value:
@@ -168,3 +182,13 @@ def check_controller(run_dir: str, scene, solver) -> None:
             hint = f"solver.nx={saved[0]} solver.ny={saved[1]}" if key == "grid" and saved else f"{key}={saved}"
             raise ConfigError(f"controller: {run_dir} was trained with {key}={saved!r}, this config gives {value!r} "
                               f"(add {hint})")
+    # build the network and load its weights now, so a file that is not a policy is refused here
+    from fluidrl.rl.trainer import load_policy
+
+    try:
+        load_policy(Path(run_dir))
+    except Exception as exc:    # a checkpoint of something else: missing entries, other shapes
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        if isinstance(exc, KeyError):
+            first = f"no entry {exc}"
+        raise ConfigError(f"controller: {run_dir}/policy.pt is not a fluidrl policy ({first[:160]})") from None

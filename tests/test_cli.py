@@ -33,6 +33,18 @@ def test_command_help_shows_overrides_and_config_groups(tmp_path: Path) -> None:
     assert "bench: mode, cases," in result.stdout
 
 
+@pytest.mark.parametrize("command", ["bench", "play", "train"])
+def test_every_command_has_help(tmp_path: Path, command: str) -> None:
+    from fluidrl.cli.main import COMMANDS
+
+    assert set(COMMANDS) == {"bench", "play", "train"}   # a new command gets a row here
+    result = run(command, "--help", cwd=tmp_path)
+    assert result.returncode == 0 and result.stderr == "", result.stderr
+    assert result.stdout.startswith(f"usage: fluidrl {command} ") and "examples:" in result.stdout
+    assert "top-level keys: overwrite" in result.stdout or command == "bench"
+    assert not (tmp_path / "outputs").exists()
+
+
 @pytest.mark.parametrize(
     ("args", "key"),
     [
@@ -44,6 +56,11 @@ def test_command_help_shows_overrides_and_config_groups(tmp_path: Path) -> None:
         (["solver.nx=[1,"], "solver.nx"),
         (["solver=nope"], "solver/nope"),
         (["-m", "solver.nx=160,4"], "solver.nx"),
+        (["solver.dt=10"], "solver.dt=10 s moves the flow"),
+        (["solver.width=inf"], "solver.width must be a finite number"),
+        (["bench.ball.radius=10"], "bench.ball"),
+        (["=3"], "'=3'"),
+        (["--cfg", "bogus"], "--cfg"),
     ],
 )
 def test_bad_config_prints_one_line_and_exits_2(tmp_path: Path, args: list[str], key: str) -> None:
@@ -64,3 +81,78 @@ def test_cfg_job_prints_the_composed_config(tmp_path: Path) -> None:
     result = run("bench", "--cfg", "job", "solver.nx=320", "solver.ny=192", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     assert "  nx: 320\n" in result.stdout and "  mode: quick\n" in result.stdout
+
+
+TINY_PLAY = ["play", "solver.nx=40", "solver.ny=24", "solver.threads=1", "episodes=2", "scene.steps=5000"]
+TINY_TRAIN = ["train", "solver.nx=40", "solver.ny=24", "solver.threads=1", "torch_threads=1", "scene.steps=100",
+              "algo.iterations=6", "algo.trajectories=2", "algo.horizon=100", "algo.ae_steps=3", "algo.ae_batch=4",
+              "algo.value_epochs=2", "algo.value_minibatch=8", "eval_every=2", "eval_episodes=2", "progress=false"]
+
+
+def _stop(args: list[str], run_dir: Path, when: str, sig: int, cwd: Path) -> subprocess.CompletedProcess:
+    """Start ``fluidrl <args>``, send ``sig`` a second after ``run_dir/when`` appears, and wait."""
+    import time
+
+    proc = subprocess.Popen([_fluidrl(), *args, f"hydra.run.dir={run_dir}"], cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 300
+    while not (run_dir / when).exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.2)
+    time.sleep(1.0)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=120)
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+def _files(root: Path) -> list[str]:
+    return sorted(str(p.relative_to(root)) for p in root.rglob("*") if p.is_file() and ".hydra" not in p.parts)
+
+
+@pytest.mark.slow
+def test_ctrl_c_during_play_says_so_and_keeps_a_partial_recording(tmp_path: Path) -> None:
+    import json
+    import signal
+
+    run_dir = tmp_path / "run"
+    result = _stop(TINY_PLAY, run_dir, "play.rrd.tmp", signal.SIGINT, tmp_path)
+    assert result.returncode == 130, result.stderr
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("fluidrl: interrupted; play stopped at step"), result.stderr
+    assert _files(run_dir) == [".fluidrl.lock", "play.log", "play.partial.json", "play.partial.rrd"]
+    partial = json.loads((run_dir / "play.partial.json").read_text())
+    assert partial["interrupted"] and partial["episodes_finished"] == len(partial["episodes"]) == 0
+
+
+@pytest.mark.slow
+def test_a_killed_play_leaves_a_temporary_that_the_next_run_keeps_as_partial(tmp_path: Path) -> None:
+    import signal
+
+    run_dir = tmp_path / "run"
+    result = _stop(TINY_PLAY, run_dir, "play.rrd.tmp", signal.SIGKILL, tmp_path)
+    assert result.returncode == -signal.SIGKILL
+    assert _files(run_dir) == [".fluidrl.lock", "play.log", "play.rrd.tmp"]
+    again = run(*TINY_PLAY[:-1], "scene.steps=20", f"hydra.run.dir={run_dir}", cwd=tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert "a stopped run's play.rrd.tmp -> play.partial.rrd" in again.stdout
+    assert _files(run_dir) == [".fluidrl.lock", "play.json", "play.log", "play.partial.rrd", "play.rrd"]
+
+
+@pytest.mark.slow
+def test_a_killed_train_resumes_losing_at_most_the_iteration_in_progress(tmp_path: Path) -> None:
+    import signal
+
+    import torch
+
+    run_dir = tmp_path / "run"
+    result = _stop(TINY_TRAIN, run_dir, "trainer.pt", signal.SIGKILL, tmp_path)
+    assert result.returncode == -signal.SIGKILL
+    done = torch.load(run_dir / "trainer.pt", weights_only=True)["iteration"]
+    assert done >= 1
+    refused = run(*TINY_TRAIN, f"hydra.run.dir={run_dir}", cwd=tmp_path)
+    assert refused.returncode == 2 and f"give resume={run_dir}" in refused.stderr
+    resumed = run(*TINY_TRAIN, f"resume={run_dir}", f"hydra.run.dir={tmp_path / 'resume'}", cwd=tmp_path)
+    assert resumed.returncode == 0, resumed.stderr
+    rows = (run_dir / "metrics.csv").read_text().splitlines()[1:]
+    assert [int(r.split(",")[0]) for r in rows] == list(range(1, 7))
+    assert (run_dir / "train.json").exists() and (run_dir / f"train_from_{done:05d}.rrd").exists()
+    assert not list(run_dir.rglob("*.tmp"))

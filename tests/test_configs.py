@@ -198,3 +198,49 @@ def test_plain_mappings_are_typed_and_checked_the_same_way() -> None:
         app.solver_config({"viscosity": {"mu": 1.0}})
     with pytest.raises(ConfigError, match=r"^bench\.windows: "):
         app.bench_config({"windows": "many"})
+
+
+def _scene_names() -> list[str]:
+    return sorted(p.name.removesuffix(".yaml") for p in (CONF / "scene").iterdir() if p.name.endswith(".yaml"))
+
+
+def test_the_stability_limit_is_twice_the_fastest_shipped_scene() -> None:
+    """fluidrl.solver.config.SHIPPED_CFL is the largest u dt / dx of conf/scene/ (the fastest jet
+    or initial body speed), so the stress tests at TESTED_CFL cover twice every shipped scene."""
+    from fluidrl.solver.config import SHIPPED_CFL, TESTED_CFL
+
+    cfls = {}
+    for name in _scene_names():
+        scene, _, solver = app.compose_scene(name)
+        fastest = max([jet.speed for jet in scene.jets] + [scene.init_speed])
+        cfls[name] = fastest * solver.dt / solver.dx
+    assert max(cfls.values()) == pytest.approx(SHIPPED_CFL), cfls
+    assert TESTED_CFL == 2.0 * SHIPPED_CFL
+
+
+@pytest.mark.parametrize("name", ["balance_smoke_cross", "balance_liquid_cross", "ballgame_winwin", "music"])
+def test_memory_estimate_covers_every_kind_of_scene(name: str) -> None:
+    """app.SOLVER_BYTES_PER_CELL bounds the arrays a scene and its solver hold per cell and
+    simulation (the heaviest of each kind, on the training grid, where the fixed arrays weigh more
+    per cell; measured: 491, 357, 387, 355 bytes)."""
+    import numpy as np
+
+    from fluidrl.scenes import build_scene
+
+    def nbytes(obj, seen) -> int:
+        if id(obj) in seen:
+            return 0
+        seen.add(id(obj))
+        if isinstance(obj, np.ndarray):
+            return obj.nbytes if obj.base is None else 0
+        if isinstance(obj, dict):
+            return sum(nbytes(v, seen) for v in obj.values())
+        if isinstance(obj, (list, tuple)):
+            return sum(nbytes(v, seen) for v in obj)
+        return 0
+
+    scene = build_scene(*app.compose_scene(name, ["solver.nx=80", "solver.ny=48", "solver.threads=1"]), batch=2)
+    seen: set[int] = set()
+    per_cell = (nbytes(vars(scene.sim), seen) + nbytes(vars(scene), seen)) / ((80 + 3) * (48 + 3) * 2)
+    print(f"{name}: {per_cell:.0f} bytes per cell and simulation")
+    assert per_cell <= app.SOLVER_BYTES_PER_CELL

@@ -16,7 +16,7 @@ import pytest
 
 from fluidrl.bench import cases
 from fluidrl.solver import BatchSolver, Boundary, Disk, FlowSpec, PressureConfig, SolverConfig
-from fluidrl.solver.config import ConfigError
+from fluidrl.solver.config import TESTED_CFL, ConfigError
 from fluidrl.solver.kernels import liquid as lk
 from fluidrl.solver.spec import BodySpec, Box, JetSpec, LiquidSpec
 
@@ -116,19 +116,23 @@ def test_dam_break_converges_and_obeys_the_ritter_bound():
 # ----------------------------------------------------------------------------------------------
 # case 9: stability with a liquid jet hammering the ball
 # ----------------------------------------------------------------------------------------------
-def test_liquid_jet_hammering_the_ball_at_five_times_cfl():
-    """docs/validation.md case 9 with liquid: dt = 5x the advective CFL limit of the 5 m/s jet at
-    160 x 96, the jet at full speed sweeping under the ball, 10^4 steps, drains open. Pass: all
+@pytest.mark.parametrize(("speed", "cfl"), [
+    (5.0, 5.0), pytest.param(18.0, TESTED_CFL, marks=pytest.mark.slow, id="18-twice-shipped")])
+def test_liquid_jet_hammering_the_ball_at_large_cfl(speed, cfl):
+    """docs/validation.md case 9 with liquid: dt = cfl dx / speed at 160 x 96 (a 5 m/s jet at CFL
+    5; music's 18 m/s jet at twice the largest CFL number a shipped scene runs at, with the
+    extrapolation reaching CFL + 1 faces as SolverConfig.liquid asks), the jet at full speed
+    sweeping under the ball, 10^4 steps, drains open. Pass: all
     fields finite; no liquid inside solids (no pressure unknown and no counted liquid where the
     open area is 0); liquid kinetic energy never above everything the flow was given (initial
     kinetic and potential energy plus the jet's injected kinetic energy plus the potential energy
     of the injected and corrected volume at the ceiling's height); body speed bounded by the
     jet speed scale; the volume reported."""
-    speed = 5.0
     base = SolverConfig()
-    dt = 5.0 * base.dx / speed
-    flow = cases.liquid_jet_flow(BodySpec(shape="ball", density_ratio=1.5), position=(1.5, 1.2))
-    sim = BatchSolver(_liquid(dt=dt), flow, 1)
+    dt = cfl * base.dx / speed
+    flow = cases.liquid_jet_flow(BodySpec(shape="ball", density_ratio=1.5), position=(1.5, 1.2), speed=speed)
+    layers = max(base.liquid.extrapolation_layers, math.ceil(cfl) + 1)
+    sim = BatchSolver(_liquid(dt=dt, liquid=dataclasses.replace(base.liquid, extrapolation_layers=layers)), flow, 1)
     sim.jet_on[:] = 1.0
     _, y = sim.cell_coordinates()
     height = sim.config.height
@@ -165,7 +169,7 @@ def test_liquid_jet_hammering_the_ball_at_five_times_cfl():
     unknown = sim._dinv[0, 1:-1, 1:-1] > 0
     assert not np.any(unknown & (area == 0.0))
     assert sim.liquid_volume()[0] <= area.sum() * sim.dx**2
-    print(f"liquid case 9: worst energy excess {excess:.1f} J (given {given:.0f} J), body speed <= {vmax:.2f} m/s, volume "
+    print(f"liquid case 9, {speed:g} m/s at CFL {cfl:g} (dt {dt:.4g} s): worst energy excess {excess:.1f} J (given {given:.0f} J), body speed <= {vmax:.2f} m/s, volume "
           f"{min(volumes):.3f}..{max(volumes):.3f} m^2, injected {st[lk.LS_INJECTED]:.1f}, drained "
           f"{st[lk.LS_DRAINED]:.1f}, level-set correction {st[lk.LS_CORRECTION]:.3f} m^2")
     assert excess <= 0.0

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 from pathlib import Path
 
@@ -88,3 +89,50 @@ def test_hdf5_failed_write_keeps_the_old_file(tmp_path: Path) -> None:
         write_h5(path, {"a": np.ones(3)}, {"bad": object()})
     np.testing.assert_array_equal(read_h5(path)[0]["a"], np.zeros(3))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["dump.h5"]
+
+
+def test_a_recording_that_did_not_finish_keeps_a_partial_name(tmp_path: Path) -> None:
+    """A failed run's recording never takes (nor replaces) the finished name."""
+    (tmp_path / "run.rrd").write_bytes(b"a finished run's recording")
+    with pytest.raises(RuntimeError), RerunLogger(tmp_path / "run.rrd", recording_id="t") as log:
+        log.set_step(0)
+        log.scalar("x", 1.0)
+        raise RuntimeError("the run failed")
+    assert (tmp_path / "run.rrd").read_bytes() == b"a finished run's recording"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.partial.rrd", "run.rrd"]
+
+
+def test_atomic_text_leaves_no_temporary_and_the_usual_mode(tmp_path: Path) -> None:
+    from fluidrl.log.files import write_json_atomic
+
+    write_json_atomic(tmp_path / "a.json", {"x": 1})
+    assert (tmp_path / "a.json").read_text() == '{\n  "x": 1\n}'
+    umask = os.umask(0)
+    os.umask(umask)
+    assert (tmp_path / "a.json").stat().st_mode & 0o777 == 0o666 & ~umask
+    assert [p.name for p in tmp_path.iterdir()] == ["a.json"]
+
+
+def test_stale_temporaries_are_kept_as_partial_or_removed(tmp_path: Path) -> None:
+    from fluidrl.log.files import clean_stale_temporaries
+
+    for name in ("play.rrd.tmp", ".play.json.x1.tmp", "fields.h5.tmp", "play.tmp.mp4", "episodes/eval_00002.rrd.tmp",
+                 "play.json"):
+        (tmp_path / name).parent.mkdir(exist_ok=True)
+        (tmp_path / name).write_text(name)
+    done = clean_stale_temporaries(tmp_path)
+    assert len(done) == 5, done
+    assert sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*") if p.is_file()) == [
+        "episodes/eval_00002.partial.rrd", "play.json", "play.partial.rrd"]
+    assert (tmp_path / "play.partial.rrd").read_text() == "play.rrd.tmp"
+
+
+def test_a_run_directory_holds_one_run_at_a_time(tmp_path: Path) -> None:
+    from fluidrl.log.files import RunDirLock
+
+    assert RunDirLock.held_by_other(tmp_path) is None
+    with RunDirLock(tmp_path):
+        assert RunDirLock.held_by_other(tmp_path) == os.getpid()
+        with pytest.raises(BlockingIOError):
+            RunDirLock(tmp_path)
+    assert RunDirLock.held_by_other(tmp_path) is None

@@ -15,7 +15,7 @@ import pytest
 
 from fluidrl.bench import cases
 from fluidrl.solver import BatchSolver, Boundary, FlowSpec, JetSpec, PressureConfig, SolverConfig
-from fluidrl.solver.config import ConfigError
+from fluidrl.solver.config import TESTED_CFL, ConfigError
 from fluidrl.solver.spec import BodySpec, Box
 
 G = 9.81
@@ -298,17 +298,21 @@ def _board_clearance(sim, board):
     return float(min(box_sdf(outline).min(), inside_cross.min()))
 
 
+STRESS = [(5.0, 5.0), pytest.param(18.0, TESTED_CFL, marks=pytest.mark.slow, id="18-twice-shipped")]
+"""(jet speed m/s, CFL number): as tests/test_validation.py's stress test."""
+
+
+@pytest.mark.parametrize(("speed", "cfl"), STRESS)
 @pytest.mark.parametrize("shape", ["ball", "cross"])
-def test_stability_with_body_at_five_times_cfl(shape):
-    """docs/validation.md case 9 with a body: dt = 5x the advective CFL limit of the 5 m/s jet at
-    160 x 96, the jet at full speed sweeping and tilting under the body, with the ball games'
-    guard-board (0.1 m thick, 1 m high) in the way, 10^4 steps: everything finite; fluid plus
-    body energy (kinetic plus the net weight's potential, in the solver's effective masses)
-    never above the initial plus what the jet injected; body speed bounded by the jet speed
-    scale; the body never inside a wall or the board (beyond the 0.01 dx contact slop)."""
-    speed = 5.0
+def test_stability_with_body_at_large_cfl(shape, speed, cfl):
+    """docs/validation.md case 9 with a body: dt = cfl dx / speed at 160 x 96, the jet at full
+    speed sweeping and tilting under the body, with the ball games' guard-board (0.1 m thick, 1 m
+    high) in the way, 10^4 steps: everything finite; fluid plus body energy (kinetic plus the net
+    weight's potential, in the solver's effective masses) never above the initial plus what the
+    jet injected; body speed bounded by the jet speed scale; the body never inside a wall or the
+    board (beyond the 0.01 dx contact slop)."""
     base = SolverConfig()
-    dt = 5.0 * base.dx / speed
+    dt = cfl * base.dx / speed
     board = Box(2.45, 0.0, 2.55, 1.0, name="board")
     flow = cases.smoke_jet_flow(speed=speed)
     flow.obstacles = [board]
@@ -338,7 +342,7 @@ def test_stability_with_body_at_five_times_cfl(shape):
             gap = min(gap, _board_clearance(sim, board))
         touched += int(sim.contact_touched[0, sim.contact_targets.index("board")])
     assert np.all(np.isfinite(sim.u)) and np.all(np.isfinite(sim.body_state))
-    print(f"{shape}: worst energy excess {worst:.3e} J (injected {injected:.1f}), body speed <= {vmax:.2f} m/s, "
+    print(f"{shape}, {speed:g} m/s at CFL {cfl:g} (dt {dt:.4g} s): worst energy excess {worst:.3e} J (injected {injected:.1f}), body speed <= {vmax:.2f} m/s, "
           f"closest approach of the outline to a wall {lowest:.2e} m, to the board {gap:.2e} m "
           f"({touched} steps touching it)")
     assert worst <= 0.0

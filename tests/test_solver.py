@@ -250,6 +250,19 @@ def test_blow_up_is_reported_with_step_scene_and_dump(tmp_path):
         sim.step(1)
 
 
+def test_blow_up_is_reported_when_the_dump_cannot_be_written(tmp_path):
+    """The blow-up is the news: a dump directory that is a file does not hide it."""
+    (tmp_path / "a_file").write_text("")
+    cfg = SolverConfig(nx=32, ny=32, width=1.0, height=1.0, dt=0.01,
+                       blowup=dataclasses.replace(SolverConfig().blowup, max_kinetic_energy=10.0,
+                                                  dump_dir=str(tmp_path / "a_file")))
+    sim = BatchSolver(cfg, FlowSpec(name="blowtest"), 1)
+    sim.set_velocity(lambda x, y: 100.0 * np.sin(np.pi * y), lambda x, y: 0.0 * x)
+    with pytest.raises(BlowUpError, match=r"blow-up in scene 'blowtest' at step 1 .*could not be dumped") as info:
+        sim.step(1)
+    assert info.value.dump_path is None
+
+
 def test_seeded_runs_are_identical():
     flow = FlowSpec(top=Boundary(kind="open"), jets=[JetSpec()], density=True)
     cfg = SolverConfig(nx=64, ny=32, width=4.0, height=2.0, dt=0.02, advection="maccormack")

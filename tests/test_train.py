@@ -75,6 +75,20 @@ def test_training_and_evaluation_seeds_are_disjoint() -> None:
     assert episode_seeds(0, 3, 4) == episode_seeds(0, 3, 4) != episode_seeds(1, 3, 4)
 
 
+def test_mean_init_sets_the_initial_mean_action() -> None:
+    from fluidrl.rl.networks import Policy, to_tensors
+
+    env = make_env("balance_smoke_ball", TINY, num_envs=2)
+    obs, _ = env.reset(seed=0)
+    cfg = PolicyConfig(mean_init=[0.0, -0.25, 0.5])
+    policy = Policy(cfg, {k: v.shape[1:] for k, v in obs.items()})
+    mean, _ = policy(to_tensors(obs))
+    # the last layer's rows have norm 0.01 (orthogonal init) and its input lies in [-1, 1]^32 (tanh)
+    bound = 0.01 * cfg.hidden[-1] ** 0.5
+    assert torch.all((mean - torch.tensor(cfg.mean_init)).abs() <= bound)
+    assert torch.all(mean[:, 2] > 0.0)   # the jet starts on
+
+
 def test_mlp_policy_trains_without_a_field(tmp_path: Path) -> None:
     row = _trainer(tmp_path, policy=PolicyConfig(encoder="none")).iterate()
     assert np.isnan(row["train/autoencoder_loss"])
@@ -138,6 +152,8 @@ def test_cli_trains_resumes_and_plays(cli_run: Path, tmp_path: Path) -> None:
     (["train", "scene=ballgame_winwin"], "scene.kind=winwin"),
     (["train", "algo.delta=0.5"], "algo.delta"),
     (["train", "policy=paper", "scene.observation=low_dim"], "scene.observation=field"),
+    (["train", "policy.mean_init=[0.5]"], "policy.mean_init"),                  # one value for three outputs
+    (["train", "policy.mean_init=[0,0,2]"], "policy.mean_init"),                # outside the action range
 ])
 def test_cli_refuses_in_one_line(cli_run: Path, tmp_path: Path, args: list[str], key: str) -> None:
     r = _fluidrl(*[a.format(run=cli_run) for a in args], cwd=tmp_path)

@@ -12,6 +12,7 @@ import pytest
 
 from fluidrl.bench import cases
 from fluidrl.solver import BatchSolver, PressureConfig, SolverConfig
+from fluidrl.solver.config import TESTED_CFL
 
 
 def _fitted_order(ns, errors):
@@ -103,18 +104,31 @@ def _drive_hard(sim, k, dt):
     sim.jet_tilt[:, 0] = math.radians(60.0) * math.sin(2.0 * math.pi * t / 5.0)
 
 
-@pytest.mark.parametrize("top", ["open", "wall"])
-def test_stability_at_five_times_cfl_with_jets_at_full_speed(top):
-    """docs/validation.md case 9 without a body: dt = 5x the advective CFL limit of a 5 m/s jet on the
-    160 x 96 scene, the jet at full speed, moving and tilting +-60 degrees for 10^4 steps: all
-    fields finite and the kinetic energy never above the initial plus what the jet injected.
+STRESS = [(5.0, 5.0), pytest.param(18.0, TESTED_CFL, marks=pytest.mark.slow, id="18-twice-shipped")]
+"""(jet speed m/s, CFL number u dt / dx) of the stress tests: a 5 m/s jet at CFL 5, and music's
+18 m/s jet at twice the largest CFL number a shipped scene runs at (the limit the config check
+enforces, fluidrl.solver.config.TESTED_CFL: dt 0.04 s at 160 x 96)."""
 
-    Then, jet off, the energy never increases. That holds for a closed box (semi-Lagrangian +
-    orthogonal projection is dissipative); through an open side fluid may carry energy in, so the
-    open-ceiling scene is checked for the first part only."""
-    speed = 5.0
+
+@pytest.mark.parametrize(("speed", "cfl"), STRESS)
+@pytest.mark.parametrize("top", ["open", "wall"])
+def test_stability_at_large_cfl_with_jets_at_full_speed(top, speed, cfl):
+    """docs/validation.md case 9 without a body: dt = cfl dx / speed on the 160 x 96 scene, the
+    jet at full speed, moving and tilting +-60 degrees for 10^4 steps: all fields finite and the
+    kinetic energy never above the initial plus what the jet injected.
+
+    Then, jet off, in a closed box (through an open side fluid may carry energy in, so the
+    open-ceiling scene is checked for the first part only): at CFL 5 the energy never rises, step
+    by step, as for semi-Lagrangian advection followed by an orthogonal projection, which is
+    dissipative. The default trapezoidal split is not that (half the pressure gradient goes through
+    advection), and at twice the shipped CFL number it does gain energy without a source: measured
+    over the 500 steps after the 10^4 jet steps, 258 steps rise, by up to 0.18 % each, and the
+    energy peaks at 1.017 times its value when the jet stopped (over 500 steps after only 2000 jet
+    steps: 171 rising steps, no rise above the first; with solver.pressure_split=plain no step
+    rose). So at that point only the run's own bound (finite, below the initial plus the injected
+    energy) is asserted for the jet-off phase, and the rise is printed."""
     base = SolverConfig()
-    dt = 5.0 * base.dx / speed
+    dt = cfl * base.dx / speed
     flow = cases.smoke_jet_flow(speed=speed)
     flow.top.kind = top
     sim = BatchSolver(dataclasses.replace(base, dt=dt), flow, 1)
@@ -129,7 +143,8 @@ def test_stability_at_five_times_cfl_with_jets_at_full_speed(top):
         worst = max(worst, sim.kinetic_energy[0] - (e0 + injected))
     assert np.all(np.isfinite(sim.u)) and np.all(np.isfinite(sim.density))
     assert worst <= 0.0
-    print(f"top={top}: final KE {sim.kinetic_energy[0]:.3f}, injected {injected:.1f}, max speed {sim.max_speed[0]:.2f}")
+    print(f"top={top}, {speed:g} m/s at CFL {cfl:g} (dt {dt:.4g} s): final KE {sim.kinetic_energy[0]:.3f}, injected "
+          f"{injected:.1f}, worst excess {worst:.3e}, max speed {sim.max_speed[0]:.2f}")
     if top == "open":
         return
     sim.jet_on[:] = 0.0
@@ -138,4 +153,9 @@ def test_stability_at_five_times_cfl_with_jets_at_full_speed(top):
         sim.step(1)
         energies.append(sim.kinetic_energy[0])
     increases = np.diff(energies)
-    assert increases.max() <= 1e-12 * energies[0], increases.max()
+    print(f"jet off: {int((increases > 1e-12 * energies[0]).sum())} of {len(increases)} steps rise, at most by "
+          f"{increases.max() / energies[0]:.2e} of the energy; the largest energy {max(energies) / energies[0]:.4f} "
+          f"and the last {energies[-1] / energies[0]:.4f} of the first")
+    assert np.all(np.isfinite(energies)) and max(energies) <= e0 + injected
+    if cfl <= 5.0:
+        assert increases.max() <= 1e-12 * energies[0], increases.max()

@@ -13,4 +13,5 @@ features: 32                # fc0 (Fig. 6: 128); not in the paper: the pooled fi
 hidden: [128, 64, 64, 32]   # fc1..fc4 (Fig. 6)
 activation: tanh            # not in the paper (Peng et al. 2017, whose MLP it follows, use ReLU); tanh is TRPO's usual choice
 log_std_init: -0.5          # not in the paper: std 0.6 on actions in [-1, 1]
+mean_init: []               # not in the paper: the initial mean action (track, tilt, on/off); empty: zeros
 value_hidden: [64, 64]      # not in the paper (the paper does not describe its value function)

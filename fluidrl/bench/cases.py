@@ -173,7 +173,13 @@ def run_smoke_jet(sim: BatchSolver, steps: int, phase: np.ndarray | None = None)
         sim.step(1)
 
 
-def smoke_body_flow(body: BodySpec, position=(2.5, 1.2), density: bool = True) -> FlowSpec:
+BODY_START = (2.5, 1.2)
+"""Where the coupled cases place a body (m), unless they say otherwise."""
+DROP_HEIGHT = 1.8
+"""The height (m) the ball-on-jet case releases its body from, above the middle of the floor."""
+
+
+def smoke_body_flow(body: BodySpec, position=BODY_START, density: bool = True) -> FlowSpec:
     """The smoke jet scene with a free body (a copy of ``body`` placed at ``position``)."""
     flow = smoke_jet_flow(density=density)
     flow.body = dataclasses.replace(body, position=list(position), velocity=[0.0, 0.0], angle=0.0,
@@ -183,7 +189,7 @@ def smoke_body_flow(body: BodySpec, position=(2.5, 1.2), density: bool = True) -
 
 
 def ball_on_jet(cfg: SolverConfig, body: BodySpec, t_end: float = 1.0, sample_dt: float = 0.02,
-                height: float = 1.8):
+                height: float = DROP_HEIGHT):
     """A ball released ``height`` m up, above a floor jet that fires straight up under it: it
     falls into the jet, which brakes it (the coupled benchmark's trajectory). Symmetric, so only
     y moves. Returns (times, y) sampled every ``sample_dt`` and the wall time in s.
@@ -217,7 +223,7 @@ def liquid_config(base: SolverConfig, **changes) -> SolverConfig:
     return dataclasses.replace(base, buoyancy="hydrostatic", pressure_split="plain", pressure=pressure, **changes)
 
 
-def liquid_jet_flow(body: BodySpec | None = None, position=(2.5, 1.2), depth: float = 0.3, speed: float = 5.0,
+def liquid_jet_flow(body: BodySpec | None = None, position=BODY_START, depth: float = 0.3, speed: float = 5.0,
                     periodic: bool = False) -> FlowSpec:
     """The 5 m x 3 m box with a pool of ``depth`` m, one floor jet that injects liquid, and two
     floor drains 0.6 m wide at the far ends (walls: x in [0, 0.6] and [4.4, 5]; periodic x: one

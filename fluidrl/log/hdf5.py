@@ -103,8 +103,12 @@ class ArrayAppender:
         self._data.resize(n + len(rows), axis=0)
         self._data[n:] = rows
 
-    def close(self) -> Path:
+    def close(self, partial: bool = False) -> Path:
+        """Close the file and move it to ``path`` (``<name>.partial.h5`` when ``partial``: the run
+        did not finish); later calls do nothing. Returns the path written."""
         if self._file.id.valid:
             self._file.close()
+            if partial:
+                self.path = self.path.with_name(f"{self.path.stem}.partial{self.path.suffix}")
             os.replace(self.tmp, self.path)
         return self.path

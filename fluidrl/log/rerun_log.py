@@ -27,8 +27,10 @@ class RerunLogger:
 
     Data is streamed to ``<path>.tmp`` (``run.rrd.tmp``) while the run goes on; ``close`` flushes
     it and renames it to ``path``, so a reader never sees a half-written recording under the final
-    name. Usable as a context manager; leaving the ``with`` block closes it, on an exception too, so
-    a failed run keeps what it recorded.
+    name. ``close(partial=True)`` keeps an unfinished run's recording as ``<name>.partial.rrd``
+    instead, so a crash or a Ctrl-C never puts a truncated recording under the final name (nor
+    over a finished one). Usable as a context manager; leaving the ``with`` block closes it, after
+    an exception as a partial recording.
 
     Args:
         path: The final ``.rrd`` file; its directory is created if missing.
@@ -55,8 +57,8 @@ class RerunLogger:
     def __enter__(self) -> Self:
         return self
 
-    def __exit__(self, *exc_info: object) -> None:
-        self.close()
+    def __exit__(self, exc_type: object, *exc_info: object) -> None:
+        self.close(partial=exc_type is not None)
 
     def set_step(self, step: int, sim_time: float | None = None) -> None:
         """Set the time of what is logged next: timeline ``step`` and, if given, ``sim_time`` (s)."""
@@ -136,16 +138,21 @@ class RerunLogger:
         """Log 2D polylines (e.g. a body's outline) under ``scene/<name>``: each strip [K, 2] in m."""
         self._stream.log(f"scene/{name}", rr.LineStrips2D([np.asarray(s, np.float32) for s in strips], colors=colors))
 
-    def close(self) -> Path:
+    def close(self, partial: bool = False) -> Path:
         """Flush the recording and move it to its final path; later calls do nothing.
 
+        Args:
+            partial: The run did not finish: the file goes to ``<name>.partial.rrd``.
+
         Returns:
-            The path of the finished ``.rrd`` file.
+            The path of the ``.rrd`` file written.
         """
         if not self._closed:
             self._stream.flush()
             # Closes the file sink, which writes the footer; only then is the file complete.
             self._stream.disconnect()
+            if partial:
+                self.path = self.path.with_name(f"{self.path.stem}.partial{self.path.suffix}")
             os.replace(self.tmp_path, self.path)
             self._closed = True
         return self.path

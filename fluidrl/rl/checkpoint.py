@@ -9,6 +9,7 @@ normaliser, the action-noise generator and the history of logged scalars.
 from __future__ import annotations
 
 import os
+import pickle
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -39,6 +40,9 @@ def load(path: Path, what: str) -> dict:
         data = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # a corrupt file or a pickle that is not plain data
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        if isinstance(exc, pickle.UnpicklingError):
+            # torch's own text here is advice about its weights_only default, not about the file
+            first = "not a file of plain data that torch's weights-only loader reads"
         raise ConfigError(f"{what}: {path} is not a fluidrl checkpoint ({first[:160]})") from None
     if not isinstance(data, dict) or "meta" not in data:
         raise ConfigError(f"{what}: {path} is not a fluidrl checkpoint (no meta record)")

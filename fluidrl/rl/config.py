@@ -36,6 +36,9 @@ class PolicyConfig:
     activation: str = "tanh"
     log_std_init: float = -0.5
     """Initial log standard deviation of the state-independent Gaussian (actions live in [-1, 1])."""
+    mean_init: list[float] = field(default_factory=list)
+    """Initial mean of the Gaussian per action output (the MLP's last bias); empty: zeros. For a
+    jet (track, tilt, on/off) a positive third value starts the jet mostly on."""
     value_hidden: list[int] = field(default_factory=lambda: [64, 64])
     """Widths of the value network's MLP."""
 
@@ -53,6 +56,8 @@ class PolicyConfig:
         _check(len(self.value_hidden) >= 1 and all(1 <= h <= 4096 for h in self.value_hidden), "policy.value_hidden",
                "a non-empty list of widths in [1, 4096]", self.value_hidden)
         _check(-5.0 <= self.log_std_init <= 2.0, "policy.log_std_init", "in [-5, 2]", self.log_std_init)
+        _check(all(-1.0 <= m <= 1.0 for m in self.mean_init), "policy.mean_init",
+               "empty or one value in [-1, 1] per action output", self.mean_init)
 
 
 @dataclass

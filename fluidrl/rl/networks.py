@@ -152,6 +152,11 @@ class Policy(nn.Module):
             n_in = n_feat
         self.n_in = n_in
         self.mlp = _mlp([n_in, *cfg.hidden], act, action_dim, 0.01)
+        if cfg.mean_init:
+            if len(cfg.mean_init) != action_dim:
+                raise ValueError(f"policy.mean_init has {len(cfg.mean_init)} values; the action has {action_dim} outputs")
+            with torch.no_grad():
+                self.mlp[-1].bias.copy_(torch.tensor(cfg.mean_init, dtype=torch.float32))
         self.log_std = nn.Parameter(torch.full((action_dim,), float(cfg.log_std_init)))
         self.value = _mlp([n_in, *cfg.value_hidden], act, 1, 1.0)
 

@@ -180,10 +180,10 @@ class BallGameScene(TwoPlayerScene):
         self.crossings = np.zeros(batch, dtype=np.int64)
         self.script = SCRIPTS[(config.kind, config.fluid)]
 
-    def obstacles(self) -> list:
-        c = self.config
-        half = 0.5 * c.board_thickness
-        return [Box(0.5 * self.width - half, 0.0, 0.5 * self.width + half, c.board_height, name="board")]
+    @classmethod
+    def obstacles(cls, config: BallGameConfig, width: float) -> list:
+        half = 0.5 * config.board_thickness
+        return [Box(0.5 * width - half, 0.0, 0.5 * width + half, config.board_height, name="board")]
 
     def reset_task(self, idx: np.ndarray) -> None:
         if self.config.serve_both_sides:

@@ -21,7 +21,7 @@ import numpy as np
 
 from fluidrl.scenes.jets import JetLimits, JetTrack, advance_jets
 from fluidrl.solver import BatchSolver, SolverConfig
-from fluidrl.solver.config import ConfigError, _check
+from fluidrl.solver.config import ConfigError, _check, check_stability
 from fluidrl.solver.spec import SIDES, BodySpec, Boundary, Box, FlowSpec, LiquidSpec
 
 FLUIDS = ("smoke", "liquid")
@@ -117,18 +117,10 @@ class Scene:
     reward_kind = "balance"
 
     def __init__(self, config: SceneConfig, reward, solver: SolverConfig, batch: int = 1):
-        config.validate(solver.width, solver.height)
-        _check(reward.kind == self.reward_kind, "reward.kind", f"{self.reward_kind!r} for scene kind {config.kind!r}",
-               reward.kind)
-        reward.validate()
-        if config.fluid == "liquid" and not (solver.buoyancy == "hydrostatic" and solver.pressure.method == "mic0pcg"):
-            # the solver would refuse too, naming its own key; the scene's choice is what to change
-            raise ConfigError("scene.fluid=liquid needs solver=liquid (conf/solver/liquid.yaml: hydrostatic buoyancy, "
-                              "MIC(0)-PCG)")
+        self.flow = self.check(config, reward, solver)
         self.config, self.reward_weights, self.solver_config = config, reward, solver
         self.batch = batch
         self.width, self.height, self.dt = solver.width, solver.height, solver.dt
-        self.flow = self.flow_spec()
         self.sim = BatchSolver(solver, self.flow, batch)
         self.limits = JetLimits.of(config.jets)
         J = len(config.jets)
@@ -144,18 +136,48 @@ class Scene:
         self.last_terms: dict[str, np.ndarray] = {}
         self.episode_return = np.zeros((batch, self.n_agents))
 
+    @classmethod
+    def check(cls, config: SceneConfig, reward, solver: SolverConfig) -> FlowSpec:
+        """Every rule the scene and its solver enforce on (scene, reward, solver), without building
+        anything: a command runs this before it makes a run directory.
+
+        Returns:
+            The scene's flow (what the solver would be built from).
+
+        Raises:
+            ConfigError: One line naming the key to change.
+        """
+        config.validate(solver.width, solver.height)
+        _check(reward.kind == cls.reward_kind, "reward.kind", f"{cls.reward_kind!r} for scene kind {config.kind!r} "
+               f"(reward={cls.reward_kind})", reward.kind)
+        reward.validate()
+        if config.fluid == "liquid" and not (solver.buoyancy == "hydrostatic" and solver.pressure.method == "mic0pcg"):
+            # the solver would refuse too, naming its own key; the scene's choice is what to change
+            raise ConfigError("scene.fluid=liquid needs solver=liquid (conf/solver/liquid.yaml: hydrostatic buoyancy, "
+                              "MIC(0)-PCG)")
+        flow = cls.flow_spec(config, solver)
+        BatchSolver.check(solver, flow)
+        speeds = [(f"scene.jets[{k}].speed", jet.speed) for k, jet in enumerate(config.jets)]
+        speeds.append(("scene.init_speed", config.init_speed))
+        source, speed = max(speeds, key=lambda s: s[1])
+        check_stability(solver, speed, source)
+        return flow
+
     # ------------------------------------------------------------------------------------------
     # geometry: subclasses add obstacles and task state
     # ------------------------------------------------------------------------------------------
-    def flow_spec(self) -> FlowSpec:
+    @classmethod
+    def flow_spec(cls, config: SceneConfig, solver: SolverConfig) -> FlowSpec:
         """Boundaries, jets, body, liquid and the obstacles of :meth:`obstacles`."""
-        c = self.config
+        c = config
         sides = {s: Boundary(kind=getattr(c, s)) for s in SIDES}
         liquid = LiquidSpec(depth=c.liquid_depth, drains=list(c.drains)) if c.fluid == "liquid" else None
-        return FlowSpec(**sides, obstacles=self.obstacles(), jets=[j.spec() for j in c.jets],
+        return FlowSpec(**sides, obstacles=cls.obstacles(config, solver.width), jets=[j.spec() for j in c.jets],
                         body=dataclasses.replace(c.body), liquid=liquid, name=c.name)
 
-    def obstacles(self) -> list:
+    @classmethod
+    def obstacles(cls, config: SceneConfig, width: float) -> list:
+        """The scene's static solids in a domain ``width`` m wide."""
         return []
 
     # ------------------------------------------------------------------------------------------

@@ -53,13 +53,15 @@ class Evaluation:
         return ", ".join(f"{k} {m:.3g} [{lo:.3g}, {hi:.3g}]" for k, (m, lo, hi) in self.summary.items() if k in keys)
 
 
-def evaluate(scene: Scene, controllers: list, seed: int = 0, on_step=None) -> Evaluation:
+def evaluate(scene: Scene, controllers: list, seed: int = 0, on_step=None, on_episode=None) -> Evaluation:
     """Run one episode per batch member from seeds seed, seed + 1, ... until all have ended.
 
     Args:
         scene: a scene whose batch is the number of episodes.
         controllers: one controller ``(obs, scene, agent) -> (B, 3)`` per player.
         on_step: called as ``on_step(scene, result)`` after every step (recording, video).
+        on_episode: called as ``on_episode(k, metrics)`` when episode k ends (so a caller that is
+            interrupted keeps the episodes that finished).
     """
     B = scene.batch
     scene.reset(np.arange(B), [seed + k for k in range(B)])
@@ -80,6 +82,8 @@ def evaluate(scene: Scene, controllers: list, seed: int = 0, on_step=None) -> Ev
         for b in np.flatnonzero((res.terminated | res.truncated) & ~ended):
             metrics[b] = scene.episode_metrics(int(b))
             ended[b] = True
+            if on_episode is not None:
+                on_episode(int(b), metrics[b])
     wall = time.perf_counter() - t0
     episodes = [m for m in metrics if m is not None]
     summary = {k: interval([e[k] for e in episodes if k in e], binary=k in BINARY_METRICS)

@@ -52,7 +52,7 @@ import numpy as np
 from fluidrl.scenes.base import Scene, SceneConfig
 from fluidrl.scenes.rewards import music_terms
 from fluidrl.solver.config import _check
-from fluidrl.solver.spec import Box
+from fluidrl.solver.spec import Box, FlowSpec
 
 PADS = 7
 """Pads on the ceiling, one per note Do Re Mi Fa Sol La Ti (Section 5.3)."""
@@ -176,10 +176,14 @@ class MusicScene(Scene):
 
     reward_kind = "music"
 
-    def __init__(self, config: MusicConfig, reward, solver, batch: int = 1):
+    @classmethod
+    def check(cls, config: MusicConfig, reward, solver) -> FlowSpec:
         _check(config.latest_close() <= config.steps * solver.dt, "scene.notes",
                f"a sheet whose last window closes within the episode ({config.steps} steps of {solver.dt:g} s); "
                "fewer notes, or earlier first_time / shorter spacing: latest t* + t_ac", config.latest_close())
+        return super().check(config, reward, solver)
+
+    def __init__(self, config: MusicConfig, reward, solver, batch: int = 1):
         super().__init__(config, reward, solver, batch)
         self.pads = self.flow.obstacles
         self.pad_x = np.array([0.5 * (p.x0 + p.x1) for p in self.pads])
@@ -202,8 +206,9 @@ class MusicScene(Scene):
         self._fell = np.zeros(batch, dtype=bool)
         self._planner = None
 
-    def obstacles(self) -> list:
-        return pad_boxes(self.width, self.config.pad_y, self.config.pad_gap)
+    @classmethod
+    def obstacles(cls, config: MusicConfig, width: float) -> list:
+        return pad_boxes(width, config.pad_y, config.pad_gap)
 
     # ------------------------------------------------------------------------------------------
     # episodes

@@ -23,7 +23,11 @@ def _lut(name: str) -> np.ndarray:
     return _LUT[name]
 
 
-def frame(scene, b: int = 0, scale: int = 4, vmax: float | None = None) -> np.ndarray:
+FRAME_SCALE = 4
+"""Pixels per cell along each axis of a frame."""
+
+
+def frame(scene, b: int = 0, scale: int = FRAME_SCALE, vmax: float | None = None) -> np.ndarray:
     """The current state of member b as an RGB image."""
     from matplotlib.path import Path as MplPath
 

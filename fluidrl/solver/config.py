@@ -10,6 +10,8 @@ Units are SI (m, s). Angles in configs are degrees.
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from dataclasses import dataclass, field
 
 ADVECTION_SCHEMES = ("semi_lagrangian", "maccormack")
@@ -27,8 +29,61 @@ class ConfigError(ValueError):
 
 
 def _check(ok: bool, key: str, allowed: str, got) -> None:
-    if not ok:
-        raise ConfigError(f"{key} must be {allowed}, got {got!r}")
+    # inf passes every one-sided range (and nan none, but say why): a range is of finite numbers
+    infinite = isinstance(got, float) and not math.isfinite(got)
+    if not ok or infinite:
+        raise ConfigError(f"{key} must be {'a finite number, ' if infinite else ''}{allowed}, got {got!r}")
+
+
+def check_finite(obj, key: str) -> None:
+    """Refuse an infinite or NaN number anywhere in a config: the fields of a dataclass, at any
+    depth, and the items of its lists (``scene.init_box[2]``).
+
+    Args:
+        obj: A dataclass instance, a list, or a value.
+        key: Where ``obj`` lives in the full config (``"solver"``; ``""`` for the top level).
+
+    Raises:
+        ConfigError: One line naming the first non-finite value's key.
+    """
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        for f in dataclasses.fields(obj):
+            check_finite(getattr(obj, f.name), f"{key}.{f.name}" if key else f.name)
+    elif isinstance(obj, (list, tuple)):
+        for k, item in enumerate(obj):
+            check_finite(item, f"{key}[{k}]")
+    elif isinstance(obj, float) and not math.isfinite(obj):
+        raise ConfigError(f"{key} must be a finite number, got {obj!r}")
+
+
+SHIPPED_CFL = 18.0 * 0.02 / (5.0 / 160)
+"""The largest advective CFL number u dt / dx a shipped scene runs at: music's 18 m/s jet at
+dt 0.02 s on 160 x 96 cells of 5/160 m (11.52; the smoke balance scenes run at 8.96).
+``tests/test_configs.py`` recomputes it from conf/scene/."""
+
+TESTED_CFL = 2.0 * SHIPPED_CFL
+"""The largest CFL number the 10^4-step stress tests of docs/validation.md case 9 run at (23.04):
+configurations whose fastest jet or body would move further a step are refused."""
+
+
+def check_stability(config: SolverConfig, speed: float, source: str) -> None:
+    """Refuse a time step that moves the fastest flow further a step than the stress tests cover.
+
+    Args:
+        config: The solver configuration (its dt and grid spacing).
+        speed: The fastest speed the flow is driven at, m/s (a jet's, a body's initial speed).
+        source: The key that sets ``speed``, for the message (``"scene.jets[0].speed"``).
+
+    Raises:
+        ConfigError: One line naming ``solver.dt``, the CFL number and the largest tested dt.
+    """
+    cfl = speed * config.dt / config.dx
+    if cfl > TESTED_CFL:
+        dt_max = TESTED_CFL * config.dx / speed
+        raise ConfigError(
+            f"solver.dt={config.dt:g} s moves the flow {cfl:.3g} cells a step ({source}: {speed:g} m/s, dx "
+            f"{config.dx:.4g} m), beyond the {TESTED_CFL:.4g} the stability stress test covers (docs/validation.md "
+            f"case 9): solver.dt <= {dt_max:.3g} s on this grid")
 
 
 @dataclass

@@ -40,6 +40,18 @@ class BlowUpError(RuntimeError):
         self.dump_path = dump_path
 
 
+def _multigrid_levels(nx: int, ny: int, coarsest_cells: int, periodic_x: bool, periodic_y: bool):
+    """Cells in x and in y of each multigrid level, finest first: halve (rounding up) until a
+    level has at most ``coarsest_cells`` cells, a side is under 4, or a periodic side turns odd."""
+    lnx, lny = [nx], [ny]
+    while lnx[-1] * lny[-1] > coarsest_cells and min(lnx[-1], lny[-1]) >= 4:
+        if (periodic_x and lnx[-1] % 2) or (periodic_y and lny[-1] % 2):
+            break
+        lnx.append((lnx[-1] + 1) // 2)
+        lny.append((lny[-1] + 1) // 2)
+    return lnx, lny
+
+
 class BatchSolver:
     """B independent 2D simulations of one flow, stepped together.
 
@@ -59,7 +71,7 @@ class BatchSolver:
     """
 
     def __init__(self, config: SolverConfig, flow: FlowSpec, batch: int = 1):
-        flow.validate(config.width, config.height)
+        self.check(config, flow)
         if batch < 1:
             raise ValueError(f"batch must be >= 1, got {batch}")
         self.config = config
@@ -75,8 +87,6 @@ class BatchSolver:
         self.kinds = np.array([_KIND_CODES[getattr(flow, s).kind] for s in SIDES], dtype=np.int64)
         self.periodic_x, self.periodic_y = flow.periodic_x, flow.periodic_y
         self.liquid = flow.liquid is not None
-        if self.liquid:
-            self._check_liquid_config()
         self.stages = self._stage_list()
         self._scheme = 0 if config.advection == "semi_lagrangian" else 1
         self._allocate()
@@ -130,18 +140,51 @@ class BatchSolver:
     # ------------------------------------------------------------------------------------------
     # set-up
     # ------------------------------------------------------------------------------------------
-    def _check_liquid_config(self) -> None:
-        cfg = self.config
-        # each is a real restriction of the liquid solver, not a preference: gravity must act on
-        # the liquid, the trapezoidal split would move a pressure that lives on another domain
-        # each step, and the active set refactors MIC(0) after each change
-        needs = (("solver.buoyancy", cfg.buoyancy, "hydrostatic"),
-                 ("solver.pressure_split", cfg.pressure_split, "plain"),
-                 ("solver.pressure.method", cfg.pressure.method, "mic0pcg"))
-        for key, got, want in needs:
-            if got != want:
-                raise ConfigError(f"{key} must be {want!r} for a liquid flow (conf/solver/liquid.yaml sets it), "
-                                  f"got {got!r}")
+    @staticmethod
+    def check(config: SolverConfig, flow: FlowSpec) -> None:
+        """Every rule between a solver configuration and a flow that the constructor enforces,
+        without allocating anything (so a command can refuse a config before it builds a solver).
+
+        Raises:
+            ConfigError: One line naming the key to change.
+        """
+        flow.validate(config.width, config.height)
+        if flow.liquid is not None:
+            # each is a real restriction of the liquid solver, not a preference: gravity must act
+            # on the liquid, the trapezoidal split would move a pressure that lives on another
+            # domain each step, and the active set refactors MIC(0) after each change
+            needs = (("solver.buoyancy", config.buoyancy, "hydrostatic"),
+                     ("solver.pressure_split", config.pressure_split, "plain"),
+                     ("solver.pressure.method", config.pressure.method, "mic0pcg"))
+            for key, got, want in needs:
+                if got != want:
+                    raise ConfigError(f"{key} must be {want!r} for a liquid flow (conf/solver/liquid.yaml sets it), "
+                                      f"got {got!r}")
+        pcfg = config.pressure
+        if pcfg.method == "mgpcg":
+            lnx, lny = _multigrid_levels(config.nx, config.ny, pcfg.mg_coarsest_cells, flow.periodic_x, flow.periodic_y)
+            if lnx[-1] * lny[-1] > 4 * max(pcfg.mg_coarsest_cells, 256):
+                # a periodic axis of odd length (or a very thin domain) stops the coarsening early
+                # and would leave a dense solve far too large for the coarsest level
+                raise ConfigError(
+                    f"solver.nx, solver.ny: multigrid can only coarsen {config.nx} x {config.ny} down to {lnx[-1]} x "
+                    f"{lny[-1]} cells (a periodic axis must stay even while halving); use sizes with more factors "
+                    "of 2 or solver.pressure.method=mic0pcg")
+        body = flow.body
+        if body is not None:
+            span = 2.0 * body.bounding_radius / config.dx + 6.0
+            if (flow.periodic_x and span > config.nx) or (flow.periodic_y and span > config.ny):
+                raise ConfigError(f"scene.body: a body {2 * body.bounding_radius:g} m across does not fit a periodic "
+                                  f"domain of {config.nx} x {config.ny} cells of {config.dx:g} m with room to spare")
+            if config.buoyancy == "hydrostatic" and config.pressure_split != "plain":
+                # the split moves half the pressure gradient through advection; a hydrostatic
+                # gradient is large and ends at the body's faces, and advecting that step feeds a
+                # slowly growing spurious flow (measured: 3e-7 -> 9e-3 m/s over 1000 steps)
+                raise ConfigError("solver.pressure_split must be plain when solver.buoyancy is hydrostatic "
+                                  f"and the flow has a body, got {config.pressure_split!r}")
+            if flow.periodic_y and config.buoyancy == "hydrostatic":
+                raise ConfigError("solver.buoyancy must be reduced_gravity when the domain is periodic in y "
+                                  "(hydrostatic gravity needs a floor), got 'hydrostatic'")
 
     def _stage_list(self) -> list[str]:
         stages = []
@@ -255,20 +298,8 @@ class BatchSolver:
         self._singular = not self.flow.has_open_side
         pcfg = self.config.pressure
         self._method = 0 if pcfg.method == "mgpcg" else 1
-        lnx, lny = [nx], [ny]
-        if self._method == 0:
-            while lnx[-1] * lny[-1] > pcfg.mg_coarsest_cells and min(lnx[-1], lny[-1]) >= 4:
-                if (self.periodic_x and lnx[-1] % 2) or (self.periodic_y and lny[-1] % 2):
-                    break
-                lnx.append((lnx[-1] + 1) // 2)
-                lny.append((lny[-1] + 1) // 2)
-        if self._method == 0 and lnx[-1] * lny[-1] > 4 * max(pcfg.mg_coarsest_cells, 256):
-            # a periodic axis of odd length (or a very thin domain) stops the coarsening early and
-            # would leave a dense solve far too large for the coarsest level
-            raise ConfigError(
-                f"solver.nx, solver.ny: multigrid can only coarsen {nx} x {ny} down to {lnx[-1]} x {lny[-1]} cells "
-                f"(a periodic axis must stay even while halving); use sizes with more factors of 2 "
-                f"or solver.pressure.method=mic0pcg")
+        lnx, lny = ([nx], [ny]) if self._method != 0 else _multigrid_levels(
+            nx, ny, pcfg.mg_coarsest_cells, self.periodic_x, self.periodic_y)
         self._lnx = np.array(lnx, dtype=np.int64)
         self._lny = np.array(lny, dtype=np.int64)
         L = len(lnx)
@@ -323,19 +354,6 @@ class BatchSolver:
             self._cpts = np.zeros((B, 1, 6))
         else:
             rb = body.bounding_radius
-            span = 2.0 * rb / dx + 6.0
-            if (self.periodic_x and span > nx) or (self.periodic_y and span > ny):
-                raise ConfigError(f"scene.body: a body {2 * rb:g} m across does not fit a periodic domain of "
-                                  f"{nx} x {ny} cells of {dx:g} m with room to spare")
-            if self.config.buoyancy == "hydrostatic" and self.config.pressure_split != "plain":
-                # the split moves half the pressure gradient through advection; a hydrostatic
-                # gradient is large and ends at the body's faces, and advecting that step feeds a
-                # slowly growing spurious flow (measured: 3e-7 -> 9e-3 m/s over 1000 steps)
-                raise ConfigError("solver.pressure_split must be plain when solver.buoyancy is hydrostatic "
-                                  f"and the flow has a body, got {self.config.pressure_split!r}")
-            if self.periodic_y and self.config.buoyancy == "hydrostatic":
-                raise ConfigError("solver.buoyancy must be reduced_gravity when the domain is periodic in y "
-                                  "(hydrostatic gravity needs a floor), got 'hydrostatic'")
             thick = [body.half_thickness]
             for o in obstacles:
                 thick.append(min(abs(o.x1 - o.x0), abs(o.y1 - o.y0)) / 2 if isinstance(o, Box) else o.radius)
@@ -586,11 +604,15 @@ class BatchSolver:
         b = int(bad[0])
         what = ("non-finite fields" if not finite[b]
                 else f"kinetic energy {self.kinetic_energy[b]:.3e} above solver.blowup.max_kinetic_energy={bound:g}")
-        path = self.dump_state(Path(self.config.blowup.dump_dir) / f"blowup_{self.flow.name}_step{self.step_count}.h5",
-                               reason=what)
-        raise BlowUpError(f"blow-up in scene '{self.flow.name}' at step {self.step_count} "
-                          f"(t = {self.time:.4g} s, batch member {b}): {what}; state dumped to {path}",
-                          self.step_count, self.flow.name, path)
+        where = f"blow-up in scene '{self.flow.name}' at step {self.step_count} (t = {self.time:.4g} s, batch member {b})"
+        try:
+            path = self.dump_state(Path(self.config.blowup.dump_dir) / f"blowup_{self.flow.name}_step{self.step_count}.h5",
+                                   reason=what)
+        except OSError as exc:
+            # the blow-up is the news; a dump that could not be written must not hide it
+            raise BlowUpError(f"{where}: {what}; the state could not be dumped ({exc})", self.step_count,
+                              self.flow.name, None) from exc
+        raise BlowUpError(f"{where}: {what}; state dumped to {path}", self.step_count, self.flow.name, path)
 
     def dump_state(self, path: Path, reason: str = "") -> Path:
         """Write every state array (with ghosts) and the configuration to an HDF5 file, atomically.

@@ -1,0 +1,226 @@
+"""Bad inputs, as a new user types them: each is refused up front with one line naming the key and
+what is allowed, exit status 2, and no run directory.
+
+Each row is (name, command line, the first words of the message after ``fluidrl: ``); ``{tmp}``
+stands for the test's scratch directory, which holds a finished run of each command, a file, a
+directory in use and two files that are not policies (:func:`_scratch`). The command runs in
+process through ``fluidrl.cli.main.main`` with the run step replaced by a marker, so an input that
+would run shows up as a failure ("ran") instead of running; ``tests/test_cli.py`` runs a few of
+them through the installed executable.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from fluidrl import app
+from fluidrl.cli import main as cli
+
+CORPUS = [
+    # runs never lose results: finished runs, the working directory, files, directories in use
+    ("play_into_a_finished_play", "play hydra.run.dir={tmp}/done_play", "hydra.run.dir={tmp}/done_play already holds a finished run's results (play.json)"),
+    ("play_into_the_working_directory_with_results", "play hydra.run.dir=.", "hydra.run.dir=. already holds a finished run's results"),
+    ("play_with_an_empty_run_dir", "play hydra.run.dir=", "hydra.run.dir is empty"),
+    ("bench_into_a_finished_bench", "bench hydra.run.dir={tmp}/done_bench", "hydra.run.dir={tmp}/done_bench already holds a finished run's results (bench.json)"),
+    ("train_into_a_training_run", "train hydra.run.dir={tmp}/done_train", "hydra.run.dir={tmp}/done_train already holds a training run (trainer.pt); give resume="),
+    ("play_into_a_file", "play hydra.run.dir={tmp}/a_file", "hydra.run.dir={tmp}/a_file is a file"),
+    ("bench_into_a_file", "bench hydra.run.dir={tmp}/a_file/run", "hydra.run.dir={tmp}/a_file/run: {tmp}/a_file is a file"),
+    ("play_into_a_directory_in_use", "play hydra.run.dir={tmp}/in_use", "hydra.run.dir={tmp}/in_use is in use by a running fluidrl job"),
+    ("sweep_into_a_finished_job", "play -m seed=0,1 hydra.sweep.dir={tmp}/sweep", "hydra.sweep.dir={tmp}/sweep/1 already holds a finished run's results"),
+    ("overwrite_not_a_bool", "play overwrite=maybe", "overwrite: Value 'maybe' is not a valid bool"),
+    # stability: the time step against the tested CFL number, finite numbers only
+    ("play_dt_10", "play solver.dt=10", "solver.dt=10 s moves the flow"),
+    ("bench_dt_10", "bench solver.dt=10", "solver.dt=10 s moves the flow"),
+    ("music_at_2.5x_dt", "play scene=music solver.dt=0.05", "solver.dt=0.05 s moves the flow"),
+    ("jet_speed_1e6", "play scene.jets.0.speed=1e6", "solver.dt=0.02 s moves the flow"),
+    ("body_init_speed_1e6", "play scene.init_speed=1e6", "solver.dt=0.02 s moves the flow"),
+    ("dt_inf", "play solver.dt=inf", "solver.dt must be a finite number"),
+    ("dt_nan", "play solver.dt=nan", "solver.dt must be a finite number"),
+    ("nu_inf", "play solver.viscosity.nu=inf", "solver.viscosity.nu must be a finite number"),
+    ("gravity_inf", "play solver.gravity=inf", "solver.gravity must be a finite number"),
+    ("width_inf", "play solver.width=inf", "solver.width must be a finite number"),
+    ("bench_width_inf", "bench solver.width=inf", "solver.width must be a finite number"),
+    ("pressure_tol_nan", "bench solver.pressure.tol=nan", "solver.pressure.tol must be a finite number"),
+    ("blowup_energy_inf", "play solver.blowup.max_kinetic_energy=inf", "solver.blowup.max_kinetic_energy must be a finite number"),
+    ("jet_speed_inf", "play scene.jets.0.speed=inf", "scene.jets[0].speed must be a finite number"),
+    ("body_radius_inf", "play scene.body.radius=inf", "scene.body.radius must be a finite number"),
+    ("init_box_inf", "play scene.init_box=[2.2,2.8,1.3,inf]", "scene.init_box"),
+    ("target_nan", "play scene.target=[2.5,nan]", "scene.target"),
+    ("reward_weight_inf", "play reward.w_c=inf", "reward.w_c must be a finite number"),
+    ("bench_ball_larger_than_the_domain", "bench bench.ball.radius=10", "bench.ball: a body of bounding radius 10 m does not fit"),
+    ("bench_cross_arm_larger_than_the_domain", "bench bench.cross.arm_length=4 bench.cross.arm_width=1", "bench.cross: a body of bounding radius"),
+    # cross-key rules, refused before anything is built
+    ("liquid_scene_with_the_smoke_solver", "play scene=balance_liquid_ball solver=default", "scene.fluid=liquid needs solver=liquid"),
+    ("music_with_reduced_gravity", "play scene=music solver.buoyancy=reduced_gravity", "scene.fluid=liquid needs solver=liquid"),
+    ("liquid_with_multigrid", "play scene=balance_liquid_ball solver.pressure.method=mgpcg", "scene.fluid=liquid needs solver=liquid"),
+    ("liquid_with_the_trapezoidal_split", "play scene=balance_liquid_ball solver.pressure_split=trapezoidal", "solver.pressure_split must be 'plain' for a liquid flow"),
+    ("zerosum_reward_on_balance", "play reward=zerosum", "reward.kind must be 'balance' for scene kind 'balance'"),
+    ("balance_reward_on_music", "play scene=music reward=balance", "reward.kind must be 'music' for scene kind 'music'"),
+    ("one_periodic_side_x", "play scene.left=periodic", "scene.right.kind must be periodic exactly when scene.left.kind is periodic"),
+    ("one_periodic_side_y", "play scene.top=periodic", "scene.top.kind must be periodic exactly when scene.bottom.kind is periodic"),
+    ("open_floor_under_a_floor_jet", "play scene.bottom=open", "scene.jets[0].side must be a wall side"),
+    ("multigrid_on_an_odd_periodic_grid", "play scene.left=periodic scene.right=periodic solver.nx=165 solver.ny=99", "solver.nx, solver.ny: multigrid can only coarsen"),
+    ("music_body_too_big_for_the_pads", "play scene=music scene.body.radius=1.2 scene.init_box=[2.4,2.6,1.3,1.31]", "scene.init_box must be below the pads"),
+    ("zerosum_without_a_mirrored_ceiling", "play scene=ballgame_zerosum scene.body.mirror_sides=[]", "scene.body.mirror_sides"),
+    ("scene_kind_changed_by_hand", "play scene.kind=music", "scene.kind=music: the scene's keys are a balance scene's"),
+    ("scene_kind_unknown", "play scene.kind=golf", "scene.kind must be one of"),
+    ("non_square_cells", "play solver.nx=161", "solver.height must be height/ny == width/nx"),
+    ("dump_dir_is_a_file", "play solver.blowup.dump_dir={tmp}/a_file", "solver.blowup.dump_dir={tmp}/a_file is a file"),
+    ("bench_dump_dir_is_a_file", "bench solver.blowup.dump_dir={tmp}/a_file", "solver.blowup.dump_dir={tmp}/a_file is a file"),
+    ("controller_file_not_a_checkpoint", "play controller={tmp}/garbage_policy", "controller: {tmp}/garbage_policy/policy.pt is not a fluidrl checkpoint"),
+    ("controller_checkpoint_not_a_policy", "play controller={tmp}/not_a_policy", "controller: {tmp}/not_a_policy/policy.pt is not a fluidrl policy (no entry 'policy')"),
+    ("controller_missing", "play controller={tmp}/nothing", "controller must be one of"),
+    ("controller_name_unknown", "play controller=smart", "controller must be one of"),
+    ("play_seed_negative", "play seed=-1", "seed must be >= 0"),
+    ("sweep_second_job_seed_negative", "play -m seed=0,-1", "seed must be >= 0"),
+    ("sweep_second_job_dt_10", "play -m solver.dt=0.02,10", "solver.dt=10 s moves the flow"),
+    ("train_seed_negative", "train seed=-1", "seed must be in [0, 2^31)"),
+    ("train_a_ball_game", "train scene=ballgame_winwin", "scene.kind=winwin: training one network"),
+    ("train_field_policy_on_low_dim", "train scene.observation=low_dim", "policy.encoder=small needs scene.observation=field"),
+    ("train_pretrain_not_hdf5", "train pretrain={tmp}/a_file", "pretrain: {tmp}/a_file is not an HDF5 file"),
+    ("train_pretrain_missing", "train pretrain={tmp}/nothing.h5", "pretrain: no file"),
+    ("train_resume_missing", "train resume={tmp}/nothing", "resume: no file"),
+    ("train_mean_init_length", "train policy.mean_init=[0.1]", "policy.mean_init: empty or 3 values"),
+    ("train_iterations_zero", "train algo.iterations=0", "algo.iterations must be in [1, 1e6]"),
+    ("train_trajectories_zero", "train algo.trajectories=0", "algo.trajectories must be in [1, 1024]"),
+    # memory
+    ("play_memory", "play solver.nx=4000 solver.ny=2400 solver.dt=0.0005 episodes=256", "solver.nx, solver.ny, episodes: the run would hold"),
+    ("play_video_memory", "play solver.nx=1600 solver.ny=960 solver.dt=0.002 episodes=1 video=true video_fps=120 scene.steps=2000", "solver.nx, solver.ny, episodes, video=true: the run would hold"),
+    ("bench_memory", "bench solver.nx=4000 solver.ny=2400 solver.dt=0.001 bench.batch=64", "solver.nx, solver.ny, bench.batch: the run would hold"),
+    ("train_memory", "train solver.nx=1600 solver.ny=960 solver.dt=0.002 algo.trajectories=64", "solver.nx, solver.ny, algo.trajectories, eval_episodes, algo.horizon: the run would hold"),
+    # ranges and types of single keys
+    ("episodes_zero", "play episodes=0", "episodes must be in [1, 256]"),
+    ("episodes_1000", "play episodes=1000", "episodes must be in [1, 256]"),
+    ("video_fps_zero", "play video_fps=0", "video_fps must be in [1, 120]"),
+    ("record_every_zero", "play record_every=0", "record_every must be >= 1"),
+    ("threads_negative", "play solver.threads=-1", "solver.threads must be >= 0"),
+    ("steps_zero", "play scene.steps=0", "scene.steps must be >= 1"),
+    ("tilt_max_90", "play scene.jets.0.tilt_max=90", "scene.jets[0].tilt_max must be in [0, 90) degrees"),
+    ("jet_speed_negative", "play scene.jets.0.speed=-1", "scene.jets[0].speed must be >= 0 m/s"),
+    ("liquid_depth_above_the_ceiling", "play scene=balance_liquid_ball scene.liquid_depth=5", "scene.liquid_depth must be in (0, 3) m"),
+    ("extrapolation_layers_zero", "play scene=music solver.liquid.extrapolation_layers=0", "solver.liquid.extrapolation_layers must be in [1, 32]"),
+    ("advection_unknown", "play solver.advection=upwind", "solver.advection must be one of"),
+    ("nx_not_a_number", "play solver.nx=abc", "solver.nx:"),
+    ("bench_mode_unknown", "bench bench.mode=bogus", "bench.mode must be one of"),
+    ("bench_no_cases", "bench bench.cases=[]", "bench.cases must be a non-empty list"),
+    ("bench_batch_zero", "bench bench.batch=0", "bench.batch must be in [1, 4096]"),
+    ("unknown_key", "play solver.bogus=1", "unknown key solver.bogus"),
+    ("unknown_top_level_key", "play +bogus=1", "unknown key bogus"),
+    ("unknown_scene_file", "play scene=nope", "In 'play': Could not find 'scene/nope'"),
+    # the command line itself
+    ("a_bare_equals_sign", "play =3", "cannot parse override '=3'"),
+    ("cfg_bogus", "play --cfg bogus", "option --cfg must be one of job, hydra, all"),
+    ("unknown_option", "play --bogus", "unknown option --bogus for 'fluidrl play'"),
+    ("sweep_without_multirun", "play seed=0,1", "seed=0,1 is a sweep"),
+]
+
+
+def _scratch(tmp: Path) -> None:
+    """A finished run of each command, a file, two files that are not policies, a working directory
+    that holds a finished run."""
+    import torch
+
+    (tmp / "done_play").mkdir()
+    (tmp / "done_play" / "play.json").write_text("{}")
+    (tmp / "done_bench").mkdir()
+    (tmp / "done_bench" / "bench.json").write_text("{}")
+    (tmp / "done_train").mkdir()
+    (tmp / "done_train" / "trainer.pt").write_bytes(b"")
+    (tmp / "a_file").write_text("not a directory")
+    (tmp / "sweep" / "1").mkdir(parents=True)
+    (tmp / "sweep" / "1" / "play.json").write_text("{}")
+    (tmp / "garbage_policy").mkdir()
+    (tmp / "garbage_policy" / "policy.pt").write_bytes(os.urandom(64))
+    (tmp / "not_a_policy").mkdir()
+    meta = {"scene": "balance_smoke_ball", "observation": "field", "grid": [160, 96]}
+    torch.save({"meta": meta, "iteration": 3}, tmp / "not_a_policy" / "policy.pt")
+    (tmp / "cwd").mkdir()
+    (tmp / "cwd" / "play.json").write_text("{}")
+
+
+def _tree(root: Path) -> set[str]:
+    return {str(p.relative_to(root)) for p in root.rglob("*")}
+
+
+@pytest.fixture(scope="module")
+def scratch(tmp_path_factory: pytest.TempPathFactory):
+    from fluidrl.log.files import RunDirLock
+
+    tmp = tmp_path_factory.mktemp("corpus")
+    _scratch(tmp)
+    with RunDirLock(tmp / "in_use"):   # a run writing there now
+        yield tmp
+
+
+@pytest.mark.parametrize(("name", "line", "first_words"), CORPUS, ids=[row[0] for row in CORPUS])
+def test_bad_input_is_refused_in_one_line(scratch: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture,
+                                          name: str, line: str, first_words: str) -> None:
+    monkeypatch.chdir(scratch / "cwd")
+    # the memory rows are refused against a 16 GiB machine, whatever this one has
+    monkeypatch.setattr(app, "machine_memory", lambda: 16 * 2**30)
+    ran = []
+    monkeypatch.setattr(cli, "_run", lambda *args: ran.append(args))
+    before = _tree(scratch)
+    args = [arg.replace("{tmp}", str(scratch)) for arg in line.split(" ")]
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(args)
+        pytest.fail(f"ran: {line}")
+    err = capsys.readouterr().err
+    assert not ran
+    assert exit_info.value.code == 2, err
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("fluidrl: " + first_words.replace("{tmp}", str(scratch))), lines[0]
+    assert _tree(scratch) == before   # no run directory, nothing written
+
+
+def test_the_corpus_covers_every_command_and_enough_inputs() -> None:
+    commands = {line.split(" ")[0] for _, line, _ in CORPUS}
+    assert commands == set(cli.COMMANDS)
+    assert len(CORPUS) >= 60 and len({row[0] for row in CORPUS}) == len(CORPUS)
+
+
+@pytest.mark.parametrize("line", [
+    "play hydra.run.dir={tmp}/done_play overwrite=true",
+    "bench hydra.run.dir={tmp}/done_bench overwrite=true",
+    "play hydra.run.dir={tmp}/fresh",
+    "play scene=music solver.dt=0.04",                       # twice the shipped CFL number: the tested limit
+])
+def test_good_input_reaches_the_run(scratch: Path, monkeypatch: pytest.MonkeyPatch, line: str) -> None:
+    monkeypatch.chdir(scratch / "cwd")
+    ran = []
+    monkeypatch.setattr(cli, "_run", lambda *args: ran.append(args))
+    assert cli.main([arg.replace("{tmp}", str(scratch)) for arg in line.split(" ")]) == 0
+    assert len(ran) == 1
+
+
+API_CORPUS = [
+    ("balance_smoke_ball", ["solver.dt=10"], "solver.dt=10 s moves the flow"),
+    ("balance_smoke_ball", ["solver.gravity=inf"], "solver.gravity must be a finite number"),
+    ("balance_liquid_ball", ["solver=default"], "scene.fluid=liquid needs solver=liquid"),
+    ("balance_smoke_ball", ["scene.left=periodic"], "scene.right.kind must be periodic"),
+    ("music", ["scene.kind=balance"], "scene.kind=balance: the scene's keys are a music scene's"),
+]
+
+
+@pytest.mark.parametrize(("scene", "overrides", "first_words"), API_CORPUS)
+def test_python_api_refuses_before_building(scene: str, overrides: list[str], first_words: str) -> None:
+    """``fluidrl.app.make_env`` (gymnasium's entry point) checks the same rules, in one line."""
+    from fluidrl.solver.config import ConfigError
+
+    with pytest.raises(ConfigError) as info:
+        app.make_env(scene, overrides)
+    message = str(info.value)
+    assert message.startswith(first_words) and "\n" not in message, message
+
+
+def test_default_run_directories_differ_within_a_second() -> None:
+    """Two runs started in the same second get two directories: the name carries microseconds."""
+    from hydra import compose, initialize_config_module
+
+    with initialize_config_module(app.CONFIG_MODULE, version_base="1.3"):
+        dirs = {compose("play", return_hydra_config=True).hydra.run.dir for _ in range(3)}
+    assert len(dirs) == 3, dirs
