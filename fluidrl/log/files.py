@@ -1,7 +1,7 @@
 """The files of a run directory: final results written atomically, one run at a time in a
 directory, and what an interrupted or killed run leaves behind.
 
-- :func:`write_text_atomic` / :func:`write_json_atomic`: a results file appears complete under
+- :func:`atomic_write`, :func:`write_text_atomic`, :func:`write_json_atomic`: a results file appears complete under
   its final name or not at all (a temporary file in the same directory, renamed over it);
 - :class:`RunDirLock`: an advisory lock (``flock``) held by the run writing into a directory, so a
   second run into it is refused; the kernel drops it when the process dies, kill -9 included;
@@ -13,12 +13,14 @@ directory, and what an interrupted or killed run leaves behind.
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import json
 import os
 import tempfile
 from pathlib import Path
-from typing import Any
+from collections.abc import Iterator
+from typing import IO, Any
 
 LOCK_NAME = ".fluidrl.lock"
 """The lock file of a run directory (it stays; only the lock on it matters)."""
@@ -32,8 +34,10 @@ def partial_name(path: Path) -> Path:
     return path.with_name(f"{path.stem}{PARTIAL}{path.suffix}")
 
 
-def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
-    """Write ``text`` to a temporary file beside ``path`` and rename it over ``path``.
+@contextlib.contextmanager
+def atomic_write(path: str | os.PathLike, mode: str = "w") -> Iterator[IO]:
+    """Open a temporary file beside ``path`` for writing (``"w"`` text, ``"wb"`` bytes) and rename
+    it over ``path`` when the block ends without an exception.
 
     A crash or a kill leaves the old file or none, never a truncated one, and a reader never sees
     a half-written file. The directory is created if missing.
@@ -46,13 +50,19 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
         umask = os.umask(0)
         os.umask(umask)
         os.fchmod(fd, 0o666 & ~umask)
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
+        with os.fdopen(fd, mode) as f:
+            yield f
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-    return path
+
+
+def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
+    """Write ``text`` to ``path`` through :func:`atomic_write`."""
+    with atomic_write(path) as f:
+        f.write(text)
+    return Path(path)
 
 
 def write_json_atomic(path: str | os.PathLike, data: Any, **dumps: Any) -> Path:

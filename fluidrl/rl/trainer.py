@@ -10,7 +10,6 @@ from __future__ import annotations
 import csv
 import io
 import math
-import os
 import time
 from collections.abc import Callable
 from contextlib import contextmanager
@@ -20,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from fluidrl.log.files import write_text_atomic
 from fluidrl.rl.checkpoint import check_meta, load, save_atomic
 from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
 from fluidrl.rl.networks import Policy, RunningNorm
@@ -317,11 +317,5 @@ class Trainer:
         w.writeheader()
         for r in self.history:
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-        _write_text(self.out / "metrics.csv", buf.getvalue())
-
-
-def _write_text(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+        write_text_atomic(self.out / "metrics.csv", buf.getvalue())
 
