@@ -19,6 +19,7 @@ bench:
     - smoke_body          # two-way coupled ball and cross: trajectory error, env-steps/s, adaptive-grid estimate
     - liquid              # dam break run time against error per level-set scheme, liquid+ball/cross env-steps/s, volume books
     - scenes              # env-steps/s of each scene's vector env; full mode: random vs scripted over scene_episodes seeded episodes
+    - train               # one training iteration's wall time by phase (simulation, policy, autoencoder, TRPO, logging) per network
   warmup_steps: 20        # steps before timing starts (numba compilation happens here)
   windows: 5              # timing windows per measurement; the median is reported
   window_steps: 50        # solver steps per timing window
@@ -31,6 +32,11 @@ bench:
     - ballgame_winwin
     - ballgame_zerosum
     - music
+  train_scene: balance_smoke_ball   # the train case's recipe: conf/train.yaml with scene=<this>
+  train_policies: [default, paper]  # conf/policy/ networks the train case times
+  train_iterations: 2     # iterations per network; the last is reported
+  train_subsample:        # per network, the fraction of the recipe's horizon and Adam steps it is timed on (then extrapolated)
+    paper: 0.1            # Fig. 6's network: ~50 s an iteration at full size on 2 cores
   scene_episodes: 20      # seeded episodes per controller in the scenes case's evaluation (full mode)
   record: true            # write a Rerun recording of the smoke jet scene
   plot: true              # write the run time against error PNG

@@ -215,6 +215,8 @@ def bench_job(cfg: DictConfig) -> tuple[BenchConfig, SolverConfig]:
             raise ConfigError(f"bench.{key}: a body of bounding radius {r:g} m does not fit the {solver.width:g} x "
                               f"{solver.height:g} m domain at its start ({x:g}, {y:g}) m")
     estimate_memory(solver, {"bench.batch": bench.batch})
+    if "train" in bench.cases:
+        bench_trainings(bench)
     return bench, solver
 
 
@@ -236,8 +238,24 @@ def run_bench(cfg: DictConfig, output_dir: str | Path) -> dict:
     from fluidrl.bench.solver_bench import run
 
     scenes = {name: compose_scene(name) for name in bench.scenes} if "scenes" in bench.cases else None
+    trainings = bench_trainings(bench) if "train" in bench.cases else None
     with run_directory(Path(output_dir)):
-        return run(bench=bench, solver=solver, output_dir=Path(output_dir), scenes=scenes)
+        return run(bench=bench, solver=solver, output_dir=Path(output_dir), scenes=scenes, trainings=trainings)
+
+
+def bench_trainings(bench: BenchConfig) -> dict:
+    """The ``train`` case's recipes: network name -> typed training configs (``fluidrl train
+    scene=<bench.train_scene> policy=<name>``), each refused in one line naming bench.train_policies."""
+    from hydra.errors import HydraException
+
+    out = {}
+    for k, name in enumerate(bench.train_policies):
+        try:
+            out[name] = compose_train([f"scene={bench.train_scene}", f"policy={name}"])
+        except HydraException as exc:
+            first = str(exc).strip().splitlines()[0]
+            raise ConfigError(f"bench.train_policies[{k}]={name}: not a training network of conf/policy/ ({first})") from None
+    return out
 
 
 # ----------------------------------------------------------------------------------------------
@@ -382,6 +400,20 @@ def compose_scene(scene: str, overrides: tuple[str, ...] | list[str] = ()):
         with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
             cfg = compose("play", overrides=overrides)
     return scene_job(cfg, ("scene", "reward", "solver", *_PLAY_KEYS))
+
+
+def compose_train(overrides: tuple[str, ...] | list[str] = ()):
+    """Compose ``conf/train.yaml`` with the overrides (its recipe included) and return the typed
+    (train, algo, policy, scene, reward, solver) configs of :func:`train_job`."""
+    from hydra import compose, initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+
+    if GlobalHydra.instance().is_initialized():
+        cfg = compose("train", overrides=list(overrides))
+    else:
+        with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
+            cfg = compose("train", overrides=list(overrides))
+    return train_job(cfg)
 
 
 def make_scene(scene: str, overrides: tuple[str, ...] | list[str] = (), batch: int = 1):

@@ -6,6 +6,10 @@ import json
 import os
 import subprocess
 
+import pytest
+
+from fluidrl.bench.train_bench import PHASES
+
 from conftest import installed_executable
 
 
@@ -90,3 +94,29 @@ def test_bench_scenes_reports_vector_env_throughput_and_the_evaluation_table(tmp
         mean, lo, hi = row[ctrl]["distance"]
         assert lo <= mean <= hi
     assert "scenes: task metric" in proc.stdout
+
+
+def test_bench_train_splits_an_iteration_by_phase_and_extrapolates_a_subsample(tmp_path):
+    # both networks timed on a sliver of the recipe (10 and 5 steps of 16 trajectories), so that
+    # the case runs in seconds; the split and the extrapolation are what is checked
+    cmd = [installed_executable("fluidrl"), "bench", "bench.cases=[train]", "bench.train_iterations=1",
+           "+bench.train_subsample.default=0.02", "bench.train_subsample.paper=0.01", f"hydra.run.dir={tmp_path}"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    res = json.loads((tmp_path / "bench.json").read_text())["cases"]["train"]
+    assert set(res) == {"default", "paper"}
+    assert res["paper"]["parameters"] > 20 * res["default"]["parameters"]
+    for name, row in res.items():
+        m, full = row["measured"], row["full"]
+        phases = [k for k in m if k != "total"]
+        assert phases == list(PHASES)
+        assert all(m[k] >= 0.0 for k in phases) and m["simulation"] > 0.0 and m["autoencoder"] > 0.0
+        assert m["total"] == pytest.approx(sum(m[k] for k in phases))
+        assert row["extrapolated"] and row["sample_scale"] == pytest.approx(500 / row["horizon"])
+        assert full["simulation"] == pytest.approx(m["simulation"] * row["sample_scale"])
+        assert full["autoencoder"] == pytest.approx(m["autoencoder"] * row["ae_scale"])
+        assert full["logging and checkpoint"] == pytest.approx(m["logging and checkpoint"])
+        assert row["full_samples"] == 16 * 500 and row["full_ae_steps"] == 100
+        assert (tmp_path / f"train_{name}.rrd").stat().st_size > 0
+    assert "train: one iteration's wall time" in proc.stdout
+

@@ -14,7 +14,7 @@ from fluidrl.solver.config import _check
 from fluidrl.solver.spec import BodySpec
 
 BENCH_MODES = ("quick", "full")
-BENCH_CASES = ("taylor_green", "cavity_re100", "cavity_re400", "smoke_jet", "smoke_body", "liquid", "scenes")
+BENCH_CASES = ("taylor_green", "cavity_re100", "cavity_re400", "smoke_jet", "smoke_body", "liquid", "scenes", "train")
 SCENES = ("balance_smoke_ball", "balance_smoke_cross", "balance_liquid_ball", "balance_liquid_cross", "ballgame_winwin",
           "ballgame_zerosum", "music")
 
@@ -43,6 +43,15 @@ class BenchConfig:
     """conf/scene/ names of the ``scenes`` case."""
     scene_episodes: int = 20
     """Seeded episodes per controller in the scenes case's evaluation (full mode)."""
+    train_scene: str = "balance_smoke_ball"
+    """conf/scene/ name of the ``train`` case's recipe (``fluidrl train scene=<name>``)."""
+    train_policies: list[str] = field(default_factory=lambda: ["default", "paper"])
+    """conf/policy/ names of the networks the ``train`` case times."""
+    train_iterations: int = 2
+    """Iterations the ``train`` case runs per network; the last is reported (the first pays first-call costs)."""
+    train_subsample: dict[str, float] = field(default_factory=lambda: {"paper": 0.1})
+    """Per network, the fraction of the recipe's horizon and Adam steps it is timed on (the full
+    iteration is extrapolated); a network not named runs at full size."""
     ball: BodySpec = field(default_factory=lambda: BodySpec(shape="ball"))
     """The ball of the coupled case (conf/body/ball.yaml)."""
     cross: BodySpec = field(default_factory=lambda: BodySpec(shape="cross"))
@@ -61,6 +70,12 @@ class BenchConfig:
         for k, name in enumerate(self.scenes):
             _check(name in SCENES, f"bench.scenes[{k}]", f"one of {SCENES}", name)
         _check(1 <= self.scene_episodes <= 256, "bench.scene_episodes", "in [1, 256]", self.scene_episodes)
+        _check(self.train_scene in SCENES, "bench.train_scene", f"one of {SCENES}", self.train_scene)
+        _check(len(self.train_policies) >= 1, "bench.train_policies", "a non-empty list of conf/policy/ names",
+               self.train_policies)
+        _check(1 <= self.train_iterations <= 100, "bench.train_iterations", "in [1, 100]", self.train_iterations)
+        for name, f in self.train_subsample.items():
+            _check(0.0 < f <= 1.0, f"bench.train_subsample.{name}", "in (0, 1]", f)
         if isinstance(self.ball, dict):
             self.ball = BodySpec(**self.ball)
         if isinstance(self.cross, dict):

@@ -76,12 +76,15 @@ def _pareto(points: list[tuple[float, float]]) -> list[bool]:
     return out
 
 
-def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path, scenes: dict | None = None) -> dict:
+def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path, scenes: dict | None = None,
+        trainings: dict | None = None) -> dict:
     """Run the benchmark; returns the results written to ``bench.json``.
 
     Args:
         scenes: for the ``scenes`` case, name -> typed (scene, reward, solver) configs (each scene
             has its own solver preset; ``solver`` is the validation cases').
+        trainings: for the ``train`` case, network name -> typed training configs
+            (``fluidrl.bench.train_bench.case_train``).
     """
     output_dir = Path(output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
@@ -96,6 +99,11 @@ def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path, scenes: dict
             from fluidrl.bench.scene_bench import case_scenes
 
             results["cases"][case] = case_scenes(bench, scenes or {}, full)
+            continue
+        if case == "train":
+            from fluidrl.bench.train_bench import case_train
+
+            results["cases"][case] = case_train(bench, trainings or {}, output_dir)
             continue
         results["cases"][case] = CASES[case](bench, solver, output_dir, full)
     try:
@@ -445,6 +453,11 @@ def _print_table(results: dict) -> None:
 
             console.print(scene_table(res))
             continue
+        if case == "train":
+            from fluidrl.bench.train_bench import train_table
+
+            console.print(train_table(res))
+            continue
         table = Table(title=f"{case}: {res['metric']}")
         for col in ("config", "error", "order", "time (s/sim s)", "steps/s", "PCG it", "max |div|", "pareto"):
             table.add_column(col)
@@ -502,7 +515,7 @@ def _plot(results: dict, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    results = {**results, "cases": {k: v for k, v in results["cases"].items() if k != "scenes"}}
+    results = {**results, "cases": {k: v for k, v in results["cases"].items() if k not in ("scenes", "train")}}
     if not results["cases"]:
         return
     n = len(results["cases"])

@@ -8,6 +8,7 @@ of a truncated episode reads.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -36,6 +37,9 @@ class Rollout:
     """Per reward term, (N, T)."""
     episodes: list[dict[str, float]] = field(default_factory=list)
     """Metrics of the episodes that ended during the rollout (``final_info``)."""
+    env_seconds: float = 0.0
+    """Wall time spent inside the environment (reset and step: the simulation, rewards, observations);
+    the rest of the rollout's time is the policy's (sampling actions, the values)."""
 
     @property
     def size(self) -> int:
@@ -59,7 +63,9 @@ def collect(env, policy: Policy, steps: int, seeds: list[int], generator: torch.
     not change during a rollout, so they are the sampling-time values, at a fraction of the cost
     of a pass per step.
     """
+    t0 = time.perf_counter()
     obs, _ = env.reset(seed=seeds)
+    env_seconds = time.perf_counter() - t0
     T = env.num_envs
     store = {k: np.empty((steps, *v.shape), dtype=np.float32) for k, v in obs.items()}
     A = env.single_action_space.shape[0]
@@ -77,7 +83,9 @@ def collect(env, policy: Policy, steps: int, seeds: list[int], generator: torch.
             mean, log_std = policy(to_tensors(obs))
             a = mean + log_std.exp() * torch.randn(mean.shape, generator=generator)
         actions[t], means[t], log_stds[t] = a.numpy(), mean.numpy(), log_std.detach().numpy()
+        t0 = time.perf_counter()
         obs, r, term, trunc, infos = env.step(np.clip(actions[t], -1.0, 1.0))
+        env_seconds += time.perf_counter() - t0
         rewards[t], terminated[t], ended[t] = r, term, term | trunc
         for k, v in infos.items():
             if k.startswith("reward_"):
@@ -98,4 +106,4 @@ def collect(env, policy: Policy, steps: int, seeds: list[int], generator: torch.
         v_final = _values(policy, {k: np.stack([f[2][k] for f in finals]) for k in obs})
         for (t, b, _), v in zip(finals, v_final, strict=True):
             next_values[t, b] = v
-    return Rollout(store, actions, means, log_stds, rewards, values, next_values, terminated, ended, terms, episodes)
+    return Rollout(store, actions, means, log_stds, rewards, values, next_values, terminated, ended, terms, episodes, env_seconds)

@@ -157,6 +157,9 @@ class Trainer:
         # line 3: T trajectories of N steps from this iteration's seeds
         with timer("time/sample"):
             ro = collect(self.env, policy, self.horizon, episode_seeds(self.train.seed, i, T), self.generator)
+        # the rollout's time, split: inside the environment (simulation, rewards, observations) and the policy's
+        timer.totals["time/simulate"] = ro.env_seconds
+        timer.totals["time/policy"] = timer.totals.pop("time/sample") - ro.env_seconds
         with timer("time/log"):
             if self.field_writer is not None:
                 self.field_writer.append(ro.obs["field"].reshape(-1, *self.obs_shapes["field"]))
