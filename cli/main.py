@@ -232,8 +232,10 @@ def _check(command: Command, overrides: list[str], multirun: bool) -> None:
                 cfg = compose(command.config_name, overrides=[*job, f"hydra.job.num={num}"], return_hydra_config=True)
                 check(cfg)
                 key, directory = _run_dir(cfg, multirun)
-                _check_run_dir(command, key, directory, _app_function("run_config")(cfg).overwrite)
                 resume = cfg.get("resume", "")
+                # a resumed run continues in its own directory: its results there are what it goes on from
+                continues = bool(resume) and directory.resolve() == Path(resume).resolve()
+                _check_run_dir(command, key, directory, _app_function("run_config")(cfg).overwrite or continues)
                 if resume:
                     _check_not_in_use("resume", Path(resume))
             except ConfigError as exc:

@@ -136,7 +136,8 @@ def test_cli_trains_resumes_and_plays(cli_run: Path, tmp_path: Path) -> None:
     assert list((cli_run / "episodes").glob("eval_*.rrd"))
     run = tmp_path / "run"
     shutil.copytree(cli_run, run)
-    r = _fluidrl("train", *CLI_TINY, "algo.iterations=2", f"resume={run}", f"hydra.run.dir={tmp_path / 'r2'}", cwd=tmp_path)
+    # resumed in its own directory (the results there are what it continues from, not a run to protect)
+    r = _fluidrl("train", *CLI_TINY, "algo.iterations=2", f"resume={run}", f"hydra.run.dir={run}", cwd=tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     assert load(run / "trainer.pt", "t")["iteration"] == 2 and (run / "train_from_00001.rrd").is_file()
     r = _fluidrl("play", f"controller={run}", "solver.nx=40", "solver.ny=24", "scene.steps=8", "episodes=2",
