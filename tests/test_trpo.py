@@ -127,7 +127,7 @@ def test_line_search_rejects_a_step_that_breaks_the_kl_bound() -> None:
     assert st.kl == pytest.approx(0.5 * mean**2, rel=1e-9)   # KL of unit Gaussians is half the squared shift
 
 
-def test_surrogate_and_kl_are_taken_against_the_sampling_distribution() -> None:
+def test_surrogate_is_taken_against_the_sampling_distribution_and_the_kl_from_the_update_start() -> None:
     params, dist = _tiny_policy(1)
     g = torch.Generator().manual_seed(3)
     with torch.no_grad():
@@ -137,13 +137,21 @@ def test_surrogate_and_kl_are_taken_against_the_sampling_distribution() -> None:
         mean_c, ls_c = (t.clone() for t in dist())
     adv = torch.linspace(-1, 1, 7, dtype=torch.float64)
     batch = TrpoBatch(actions, adv, mean_s, ls_s)
-    st = trpo_step(dist, params, batch, 0.05, cg_iters=10, cg_damping=0.1, fisher_index=torch.arange(7),
+    drift = float(gaussian_kl(mean_s, ls_s, mean_c, ls_c).mean())
+    delta = drift / 4                       # the sampling distribution lies outside the trust region
+    st = trpo_step(dist, params, batch, delta, cg_iters=10, cg_damping=0.1, fisher_index=torch.arange(7),
                    line_search_steps=10, line_search_shrink=0.8, adaptive=False, delta_min=1e-4, delta_max=1.0)
-    want_kl = float(gaussian_kl(mean_s, ls_s, mean_c, ls_c).mean())
     ratio = torch.exp(gaussian_log_prob(actions, mean_c, ls_c) - gaussian_log_prob(actions, mean_s, ls_s))
-    assert want_kl > 1e-3 and st.kl_before == pytest.approx(want_kl, rel=1e-9)
+    assert drift > 1e-3 and st.kl_before == pytest.approx(drift, rel=1e-9)
     assert st.surrogate_before == pytest.approx(float((ratio * adv).mean()), rel=1e-9)
     assert st.surrogate_before != pytest.approx(float(adv.mean()), abs=1e-6)   # not the current policy's ratio of 1
+    # a region around the sampling distribution would exclude the start itself and accept nothing;
+    # around the start, the step is taken and its KL from the start is within the bound
+    with torch.no_grad():
+        mean_n, ls_n = dist()
+    assert st.accepted and st.surrogate_after > st.surrogate_before
+    assert st.kl == pytest.approx(float(gaussian_kl(mean_c, ls_c, mean_n, ls_n).mean()), rel=1e-9)
+    assert 0.0 < st.kl <= delta
 
 
 def test_trust_region_follows_nocedal_wright() -> None:

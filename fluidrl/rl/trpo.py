@@ -164,9 +164,9 @@ class TrpoStats:
     surrogate_after: float
     predicted_improvement: float
     kl: float
-    """KL(sampling || accepted parameters), mean over the batch."""
+    """KL(policy at the update's start || accepted parameters), mean over the batch: the trust region's measure."""
     kl_before: float
-    """KL(sampling || parameters before the step): what the autoencoder and normalisers moved."""
+    """KL(sampling || policy at the update's start): what the autoencoder and normalisers moved since sampling."""
     accepted: bool
     backtracks: int
     delta: float
@@ -193,12 +193,20 @@ def trpo_step(dist: Callable[[torch.Tensor | None], tuple[torch.Tensor, torch.Te
     """
     a, adv = batch.actions, batch.advantages
     old_logp = gaussian_log_prob(a, batch.old_mean, batch.old_log_std)
+    # The surrogate's importance ratios are taken against the sampling distribution (the data's),
+    # the trust region around the policy as the update finds it: the autoencoder and the
+    # normalisers have moved it since sampling, and a region centred on the sampling distribution
+    # could exclude the starting point itself, after which no step is ever accepted and the
+    # adaptive bound only shrinks.
+    with torch.no_grad():
+        start_mean, start_log_std = (t.detach().clone() for t in dist(None))
+        kl_before = float(gaussian_kl(batch.old_mean, batch.old_log_std, start_mean, start_log_std).mean())
 
     def surrogate_and_kl(with_grad: bool) -> tuple[torch.Tensor, torch.Tensor]:
         with torch.set_grad_enabled(with_grad):
             mean, log_std = dist(None)
             ratio = torch.exp(gaussian_log_prob(a, mean, log_std) - old_logp)
-            kl = gaussian_kl(batch.old_mean, batch.old_log_std, mean, log_std).mean()
+            kl = gaussian_kl(start_mean, start_log_std, mean, log_std).mean()
             return (ratio * adv).mean(), kl
 
     # 1. policy gradient of the surrogate (Eq. 4) at the current parameters
@@ -216,7 +224,7 @@ def trpo_step(dist: Callable[[torch.Tensor | None], tuple[torch.Tensor, torch.Te
     sFs = float(s @ fvp(s))
     theta0 = flat_params(params)
     if not np.isfinite(sFs) or sFs <= 0.0 or not torch.isfinite(g).all():
-        return TrpoStats(surr0, surr0, 0.0, kl0, kl0, False, 0, delta, delta, 0.0, 0.0, entropy)
+        return TrpoStats(surr0, surr0, 0.0, kl0, kl_before, False, 0, delta, delta, 0.0, 0.0, entropy)
 
     # 3. the largest step inside the trust region, then backtracking under the KL bound
     step = math.sqrt(2.0 * delta / sFs) * s
@@ -240,5 +248,5 @@ def trpo_step(dist: Callable[[torch.Tensor | None], tuple[torch.Tensor, torch.Te
     if adaptive:
         next_delta = trust_region_update(delta, rho, at_boundary=accepted and backtracks == 0,
                                          delta_min=delta_min, delta_max=delta_max)
-    return TrpoStats(surr0, surr, predicted * (frac if accepted else 0.0), kl, kl0, accepted, backtracks, delta,
+    return TrpoStats(surr0, surr, predicted * (frac if accepted else 0.0), kl, kl_before, accepted, backtracks, delta,
                      next_delta, float(rho), float(frac * step.norm()) if accepted else 0.0, entropy)
