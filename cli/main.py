@@ -89,7 +89,20 @@ COMMANDS = {
         holds="a training run",
         continue_hint="resume={dir} to continue it, ",
     ),
+    "sweep": Command(
+        summary="train on a grid of reward weights (Hydra multirun), rank on the common reward, mark the best",
+        config_name="train",
+        check="sweep_job",
+        run="run_sweep_job",
+        examples=("fluidrl sweep", "fluidrl sweep hydra/launcher=joblib",
+                  "fluidrl sweep reward.w_v=0,1,2,3 reward.w_e=0,0.01,0.02 seed=0,1,2 sweep.name=wide",
+                  "fluidrl sweep sweep=balance_smoke_ball_optuna",
+                  "fluidrl sweep sweep=base scene=balance_smoke_cross reward.w_theta_dot=0,1 seed=0,1"),
+    ),
 }
+
+SWEEP_ROOT = "outputs/sweeps"
+"""Where a sweep's directory goes (``outputs/sweeps/<sweep.name>``) unless hydra.sweep.dir is given."""
 
 
 def _app_function(name: str) -> Callable[..., Any]:
@@ -188,21 +201,42 @@ def _describe(exc: BaseException) -> str:
 
 
 def _expand_sweeps(overrides: list[str], parser: Any) -> list[list[str]]:
-    """Every combination of a sweep's values, each as a plain list of overrides (Hydra's basic sweeper)."""
-    choices = []
+    """Every combination of a sweep's values, each as a plain list of overrides, in the order of
+    Hydra's basic sweeper (a key's first appearance sets its place, its last its values), so that
+    job k here is job k there. ``overrides`` are the grid file's ``hydra.sweeper.params`` first,
+    then the command line's."""
+    choices: dict[str, list[str]] = {}
     for ov in parser.parse_overrides(overrides):
         key = ov.get_key_element()
         if ov.is_sweep_override():
             if not ov.is_discrete_sweep():
-                _fail(f"override {ov.input_line}: only choice, range and glob sweeps can be checked")
-            choices.append([f"{key}={value}" for value in ov.sweep_string_iterator()])
+                _fail(f"override {ov.input_line}: the basic sweeper takes choice, range and glob sweeps; an interval "
+                      "needs an adaptive sweeper (hydra/sweeper=optuna)")
+            choices[key] = [f"{key}={value}" for value in ov.sweep_string_iterator()]
         else:
-            choices.append([ov.input_line])
-    return [list(combo) for combo in itertools.product(*choices)]
+            choices[key] = [f"{key}={ov.get_value_element_as_str()}"]   # as the sweeper writes it
+    return [list(combo) for combo in itertools.product(*choices.values())]
 
 
-def _check(command: Command, overrides: list[str], multirun: bool) -> None:
-    """Compose and type the config for every job the overrides describe; one-line exit on error."""
+def _sweeper_params(sweeper: Any) -> list[str]:
+    """A config's ``hydra.sweeper.params`` as overrides (how the sweepers read them)."""
+    params = sweeper.get("params", None) or {}
+    return [f"{k}={v}" for k, v in params.items()]
+
+
+def _is_grid(sweeper: Any) -> bool:
+    """Whether the sweeper runs a grid known before it starts (Hydra's basic sweeper)."""
+    return str(sweeper.get("_target_", "")).endswith("BasicSweeper")
+
+
+def _check(command: Command, overrides: list[str], multirun: bool) -> list[list[str]]:
+    """Compose and type the config for every job the overrides describe; one-line exit on error.
+
+    A grid (the basic sweeper: the command line's sweeps and the grid file's
+    ``hydra.sweeper.params``) is checked job by job before the first starts; an adaptive sweeper's
+    jobs are not known in advance, so the config without the swept keys is checked here and each
+    job checks its own config when it starts. Returns the jobs checked (their overrides).
+    """
     from hydra import compose, initialize_config_module
     from hydra.core.global_hydra import GlobalHydra
     from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -216,6 +250,7 @@ def _check(command: Command, overrides: list[str], multirun: bool) -> None:
     with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
         parser = OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
         # Parse one at a time so that a syntax error names the override it is in.
+        fixed = []
         for ov in overrides:
             try:
                 parsed = parser.parse_override(ov)
@@ -225,7 +260,15 @@ def _check(command: Command, overrides: list[str], multirun: bool) -> None:
                 _fail(f"cannot parse override {ov!r}: no key before '=' (write key=value)")
             if parsed.is_sweep_override() and not multirun:
                 _fail(f"{ov} is a sweep: add -m (--multirun) for one job per value, or write key=[a,b] for a list")
-        jobs = _expand_sweeps(overrides, parser) if multirun else [overrides]
+            if not parsed.is_sweep_override():
+                fixed.append(ov)
+        jobs = [overrides]
+        if multirun:
+            try:
+                sweeper = compose(command.config_name, overrides=fixed, return_hydra_config=True).hydra.sweeper
+            except (HydraException, OmegaConfBaseException) as exc:
+                _fail(_describe(exc))
+            jobs = _expand_sweeps([*_sweeper_params(sweeper), *overrides], parser) if _is_grid(sweeper) else [fixed]
         for num, job in enumerate(jobs):
             try:
                 # with Hydra's own node (which the checks skip), to find the run directory too
@@ -237,9 +280,10 @@ def _check(command: Command, overrides: list[str], multirun: bool) -> None:
                 if resume:
                     _check_not_in_use("resume", Path(resume))
             except ConfigError as exc:
-                _fail(str(exc))
+                _fail(str(exc) if len(jobs) == 1 else f"job {num} ({' '.join(job)}): {exc}")
             except (HydraException, OmegaConfBaseException) as exc:
                 _fail(_describe(exc))
+    return jobs
 
 
 def _run_dir(cfg: Any, multirun: bool) -> tuple[str, Path]:
@@ -346,8 +390,9 @@ def _run(command: Command, overrides: list[str], flags: list[str]) -> None:
 
     run = _app_function(command.run)
 
-    def task(cfg: Any) -> None:
-        run(cfg, Path(HydraConfig.get().runtime.output_dir))
+    def task(cfg: Any) -> Any:
+        # the value is an adaptive sweeper's objective (fluidrl sweep)
+        return run(cfg, Path(HydraConfig.get().runtime.output_dir))
 
     main = hydra.main(version_base="1.3", config_path=f"pkg://{CONFIG_MODULE}", config_name=command.config_name)(task)
     # @hydra.main parses sys.argv itself.
@@ -385,6 +430,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(_command_help(name, command))
         return 0
     overrides, flags, multirun = _split_args(name, rest)
+    if name == "sweep":
+        return _sweep(command, overrides, flags)
     _check(command, overrides, multirun)
     try:
         _run(command, overrides, flags)
@@ -395,6 +442,144 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"fluidrl: interrupted{'; ' + kept if kept else ''}", file=sys.stderr)
         return EXIT_INTERRUPTED
     return 0
+
+
+def _override_value(overrides: list[str], key: str) -> str | None:
+    """The value the command line gives ``key`` (the last one), or None."""
+    found = None
+    for ov in overrides:
+        k, eq, v = ov.partition("=")
+        if eq and k.lstrip("+") == key:
+            found = v
+    return found
+
+
+def _sweep_setup(overrides: list[str]) -> tuple[list[str], Path, int]:
+    """The overrides of a ``fluidrl sweep``: its grid file, its directory (given or named after its
+    config), a quiet bar, and under joblib each job's share of the cores.
+
+    Returns:
+        (overrides, sweep directory, jobs run at once).
+    """
+    import hashlib
+    import json
+
+    from hydra import compose, initialize_config_module
+    from hydra.errors import HydraException
+    from omegaconf import OmegaConf
+    from omegaconf.errors import OmegaConfBaseException
+
+    from fluidrl.app import CONFIG_MODULE, job_key
+    from fluidrl.runtime import cores
+
+    grid = _override_value(overrides, "sweep")
+    overrides = [ov for ov in overrides if ov.partition("=")[0].lstrip("+") != "sweep"]
+    if grid is None:
+        scene = _override_value(overrides, "scene") or "balance_smoke_ball"
+        from importlib.resources import files
+
+        if not (files(CONFIG_MODULE) / "sweep" / f"{scene}.yaml").is_file():
+            _fail(f"scene={scene} has no default grid (conf/sweep/{scene}.yaml); give sweep=<name> or sweep=base "
+                  "with the grid on the command line (key=a,b,c)")
+        grid = scene
+    overrides = [f"+sweep={grid}", *overrides]
+    fixed = _fixed(overrides)
+    try:
+        with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
+            base = compose("train", overrides=fixed, return_hydra_config=True)
+    except (HydraException, OmegaConfBaseException) as exc:
+        _fail(_describe(exc))
+    if "sweep" not in base:
+        _fail(f"sweep={grid}: conf/sweep/{grid}.yaml has no sweep section (its defaults must include 'base')")
+    # the name: the grid file's, and a hash of what makes the jobs (not how they run or are ranked)
+    config = OmegaConf.to_container(base, resolve=False)
+    params = config["hydra"]["sweeper"].get("params") or {}
+    for key in ("hydra", "progress", "torch_threads"):
+        config.pop(key, None)
+    config["solver"].pop("threads", None)
+    config.pop("sweep", None)
+    ident = json.dumps([job_key(overrides), params, config], sort_keys=True, default=str)
+    name = str(base.sweep.name) or f"{grid}-{hashlib.sha1(ident.encode()).hexdigest()[:10]}"
+    given_dir = _override_value(overrides, "hydra.sweep.dir")
+    sweep_dir = Path(given_dir) if given_dir else Path(SWEEP_ROOT) / name
+    extra = [] if given_dir else [f"hydra.sweep.dir={sweep_dir}"]
+    if _override_value(overrides, "progress") is None:
+        extra.append("progress=false")
+    launcher = base.hydra.launcher
+    parallel = 1
+    if "joblib" in str(launcher.get("_target_", "")):
+        n = int(launcher.get("n_jobs", -1))
+        parallel = cores() if n < 0 else max(1, n)
+        # each job's numba and torch threads: the cores shared out, so the machine is not oversubscribed
+        share = max(1, cores() // parallel)
+        for key in ("solver.threads", "torch_threads"):
+            if _override_value(overrides, key) is None:
+                extra.append(f"{key}={share}")
+    return [*overrides, *extra], sweep_dir, parallel
+
+
+def _sweep(command: Command, overrides: list[str], flags: list[str]) -> int:
+    """``fluidrl sweep``: check every job, launch those without a finished result, summarise."""
+    from fluidrl.app import job_key
+    from fluidrl.log.result import read_result
+
+    overrides, sweep_dir, parallel = _sweep_setup(overrides)
+    if {"--cfg", "-c"} & set(flags):
+        _run(command, overrides, flags)
+        return 0
+    jobs = _check(command, overrides, multirun=True)
+    adaptive = not _grid_sweep(overrides)
+    todo = len(jobs)
+    if not adaptive:
+        done = 0
+        for num, job in enumerate(jobs):
+            r = read_result(sweep_dir / str(num))
+            if r is not None and r.status == "finished":
+                if job_key(r.overrides) != job_key(job):
+                    _fail(f"{sweep_dir / str(num)} holds another sweep's job ({' '.join(job_key(r.overrides))}); "
+                          "give another sweep.name")
+                done += 1
+        todo = len(jobs) - done
+        print(f"fluidrl sweep: {sweep_dir}: {len(jobs)} jobs, {done} finished before, {todo} to run"
+              + (f", {parallel} at a time" if parallel > 1 else ""))
+    else:
+        print(f"fluidrl sweep: {sweep_dir}: an adaptive sweeper; each trial's config is checked when it starts")
+    try:
+        if todo:
+            _run(command, overrides, [*flags, *([] if {"-m", "--multirun"} & set(flags) else ["-m"])])
+        _app_function("run_sweep_summary")(sweep_dir)
+    except KeyboardInterrupt:
+        print(f"fluidrl: interrupted; the finished jobs' results stay in {sweep_dir}; the same command resumes the "
+              "sweep", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return 0
+
+
+def _fixed(overrides: list[str]) -> list[str]:
+    """The overrides that are not sweeps (the config every job shares, less the swept keys)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    parser = OverridesParser.create()
+    out = []
+    for ov in overrides:
+        try:
+            if not parser.parse_override(ov).is_sweep_override():
+                out.append(ov)
+        except HydraException:
+            _fail(f"cannot parse override {ov!r}")
+    return out
+
+
+def _grid_sweep(overrides: list[str]) -> bool:
+    """Whether a sweep's sweeper is Hydra's basic one (a grid known before it starts)."""
+    from hydra import compose, initialize_config_module
+
+    from fluidrl.app import CONFIG_MODULE
+
+    fixed = _fixed(overrides)
+    with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
+        return _is_grid(compose("train", overrides=fixed, return_hydra_config=True).hydra.sweeper)
 
 
 if __name__ == "__main__":

@@ -49,6 +49,7 @@ from fluidrl.scenes.env import ACTION_SPACE
 from fluidrl.scenes.rewards import REWARDS
 from fluidrl.solver.config import ConfigError, SolverConfig, check_finite, check_stability
 from fluidrl.solver.spec import BodySpec
+from fluidrl.sweep.config import SweepConfig
 
 CONFIG_MODULE = "fluidrl.conf"
 """The package holding the YAML configs (``conf/`` in the source tree)."""
@@ -82,6 +83,7 @@ def register_configs() -> None:
     cs.store(name="body_schema", node=BodySpec)
     cs.store(name="policy_schema", node=PolicyConfig)
     cs.store(name="algo_schema", node=AlgoConfig)
+    cs.store(name="sweep_schema", node=SweepConfig)
     # plain values, not the dataclass: placed at the top level, a schema would type the whole config
     cs.store(name="run_keys", node=dataclasses.asdict(RunConfig()))
     for kind in SCENE_KINDS:
@@ -236,8 +238,9 @@ def run_bench(cfg: DictConfig, output_dir: str | Path) -> dict:
     from fluidrl.bench.solver_bench import run
 
     scenes = {name: compose_scene(name) for name in bench.scenes} if "scenes" in bench.cases else None
-    with run_directory(Path(output_dir)):
-        return run(bench=bench, solver=solver, output_dir=Path(output_dir), scenes=scenes)
+    with run_directory(Path(output_dir)), recorded("bench", cfg, Path(output_dir)) as result:
+        result.value = run(bench=bench, solver=solver, output_dir=Path(output_dir), scenes=scenes)
+    return result.value
 
 
 # ----------------------------------------------------------------------------------------------
@@ -442,8 +445,10 @@ def run_play(cfg: DictConfig, output_dir: str | Path) -> dict:
         solver = dataclasses.replace(solver, blowup=dataclasses.replace(solver.blowup, dump_dir=str(output_dir)))
     from fluidrl.play import run
 
-    with run_directory(Path(output_dir)):
-        return run(play=play, scene=scene, reward=reward, solver=solver, output_dir=Path(output_dir))
+    with run_directory(Path(output_dir)), recorded("play", cfg, Path(output_dir)) as result:
+        result.value = run(play=play, scene=scene, reward=reward, solver=solver, output_dir=Path(output_dir))
+        result.metrics = {k: list(v) for k, v in result.value["summary"].items()}
+    return result.value
 
 
 _TRAIN_KEYS = tuple(f.name for f in dataclasses.fields(TrainConfig))
@@ -504,8 +509,9 @@ def _check_field_file(path: str) -> None:
         raise ConfigError(f"pretrain: {path} holds no dataset 'field' of shape (samples, 2, ny, nx)")
 
 
-def run_train(cfg: DictConfig, output_dir: str | Path) -> dict:
-    """Run ``fluidrl train``: Algorithm 1 on a scene (``fluidrl.train.run``)."""
+def run_train(cfg: DictConfig, output_dir: str | Path, reraise: bool = True) -> dict | None:
+    """Run ``fluidrl train``: Algorithm 1 on a scene (``fluidrl.train.run``). With ``reraise=False``
+    (a sweep's job) an error is recorded in ``result.json`` and None returned instead of raising."""
     train, algo, policy, scene, reward, solver = train_job(cfg)
     if solver.blowup.dump_dir == ".":
         solver = dataclasses.replace(solver, blowup=dataclasses.replace(solver.blowup, dump_dir=str(output_dir)))
@@ -515,9 +521,14 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> dict:
     # whatever weights it trained on: the paper's rescaled reward of Section 5.5.
     eval_reward = compose_scene(scene.name)[1] if scene.name in _scene_files() else reward
     # a resumed run writes into the run it continues
-    with run_directory(Path(train.resume) if train.resume else Path(output_dir)):
-        return run(train=train, algo=algo, policy=policy, scene=scene, reward=reward, solver=solver,
-                   output_dir=Path(output_dir), eval_reward=eval_reward, overwrite=run_config(cfg).overwrite)
+    out = Path(train.resume) if train.resume else Path(output_dir)
+    with run_directory(out), recorded("train", cfg, out, reraise=reraise) as result:
+        result.value = run(train=train, algo=algo, policy=policy, scene=scene, reward=reward, solver=solver,
+                           output_dir=Path(output_dir), eval_reward=eval_reward, overwrite=run_config(cfg).overwrite)
+        ev = result.value["eval"]
+        result.metrics = {k: [ev[k], ev[f"{k}_low"], ev[f"{k}_high"]] for k in ev if not k.endswith(("_low", "_high"))}
+        result.objective = float(ev.get("return", float("nan")))
+    return result.value if result.record.status == "finished" else None
 
 
 def _scene_files() -> set[str]:
@@ -533,3 +544,190 @@ def make_parallel_env(scene: str = "ballgame_winwin", overrides: tuple[str, ...]
     from fluidrl.scenes.multi import FluidParallelEnv
 
     return FluidParallelEnv(make_scene(scene, overrides, 1), render_mode=render_mode)
+
+
+# ----------------------------------------------------------------------------------------------
+# result.json: one record per run (fluidrl.log.result), and fluidrl sweep
+# ----------------------------------------------------------------------------------------------
+@dataclass
+class _Recording:
+    record: Any
+    value: Any = None
+    metrics: dict | None = None
+    objective: float = float("nan")
+
+
+def _job_overrides() -> list[str]:
+    """The overrides of the Hydra job running now (none outside a Hydra job)."""
+    from hydra.core.hydra_config import HydraConfig
+
+    return list(HydraConfig.get().overrides.task) if HydraConfig.initialized() else []
+
+
+def _divergence_types() -> tuple[type[BaseException], ...]:
+    from fluidrl.rl.trainer import TrainingDiverged
+    from fluidrl.solver.solver import BlowUpError
+
+    return BlowUpError, TrainingDiverged
+
+
+@contextlib.contextmanager
+def recorded(command: str, cfg: DictConfig, run_dir: Path, reraise: bool = True) -> Iterator[_Recording]:
+    """Write ``run_dir/result.json`` when the block ends: finished, or the status and one line of
+    the error (re-raised unless ``reraise`` is False; Ctrl-C always is)."""
+    import time
+    from datetime import datetime, timezone
+
+    from fluidrl.log.result import RunResult, write_result
+
+    def now() -> str:
+        return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+    config = {k: v for k, v in OmegaConf.to_container(cfg, resolve=True).items() if k != "hydra"}
+    rec = _Recording(RunResult(command, "finished", str(run_dir), _job_overrides(), config, started=now()))
+    t0 = time.perf_counter()
+    try:
+        yield rec
+    except BaseException as exc:
+        status = ("interrupted" if isinstance(exc, KeyboardInterrupt) else "refused" if isinstance(exc, ConfigError)
+                  else "diverged" if isinstance(exc, _divergence_types()) else "failed")
+        lines = str(exc).strip().splitlines()
+        rec.record.status, rec.record.error = status, f"{type(exc).__name__}: {lines[0] if lines else ''}"[:500]
+        if reraise or isinstance(exc, KeyboardInterrupt):
+            raise
+        import traceback
+
+        print(f"{run_dir}: {status}: {rec.record.error}")
+        (Path(run_dir) / "error.txt").write_text("".join(traceback.format_exception(exc)))
+    finally:
+        rec.record.metrics, rec.record.objective = rec.metrics or {}, rec.objective
+        rec.record.wall_s, rec.record.ended = time.perf_counter() - t0, now()
+        write_result(rec.record)
+
+
+SWEEP_KEYS_NOT_IN_NAME = ("solver.threads", "torch_threads", "progress", "hydra.sweep.dir", "hydra/launcher",
+                          "hydra.launcher", "sweep.name", "sweep.top", "sweep.eval_episodes", "sweep.eval_seed",
+                          "sweep.fresh_episodes", "sweep.fresh_seed")
+"""Overrides that leave a sweep the same sweep (how it runs, how it is ranked): they are kept out
+of its derived name and of the comparison of a job with the job found in its directory."""
+
+
+def job_key(overrides: list[str]) -> tuple[str, ...]:
+    """What identifies a sweep's job: its overrides, less SWEEP_KEYS_NOT_IN_NAME, sorted."""
+    def key_of(ov: str) -> str:
+        return ov.split("=", 1)[0].lstrip("+~")
+
+    return tuple(sorted(ov for ov in overrides
+                        if not any(key_of(ov) == k or key_of(ov).startswith(f"{k}.") for k in SWEEP_KEYS_NOT_IN_NAME)))
+
+
+def _without_sweep(cfg: DictConfig) -> DictConfig:
+    """The train job's config: the composed config less its ``sweep`` section."""
+    out = cfg.copy()
+    with contextlib.suppress(Exception):
+        OmegaConf.set_struct(out, False)
+    out.pop("sweep", None)
+    return out
+
+
+def sweep_job(cfg: DictConfig):
+    """Typed (sweep, train, algo, policy, scene, reward, solver) configs of one job of
+    ``fluidrl sweep``: the ``sweep`` section and the train job it runs."""
+    if "sweep" not in cfg:
+        raise ConfigError("fluidrl sweep needs a grid file: sweep=<name> (conf/sweep/<name>.yaml)")
+    sweep = _to_typed(SweepConfig, cfg.sweep, "sweep")
+    sweep.validate()
+    return (sweep, *train_job(_without_sweep(cfg)))
+
+
+def run_sweep_job(cfg: DictConfig, output_dir: str | Path) -> float:
+    """One job of ``fluidrl sweep``: a train job that records its end in ``result.json`` instead
+    of stopping the sweep; returns the objective (an adaptive sweeper's value; NaN if none).
+
+    A directory holding this job's finished result is skipped; one holding a killed run's
+    checkpoint (no result) resumes it; one holding a failed result runs again, the old result kept
+    as ``result.<n>.json``. A finished result of another job there is refused.
+    """
+    from fluidrl.log.result import RESULT_FILE, read_result
+
+    out = Path(output_dir)
+    overrides = _job_overrides()
+    previous = read_result(out)
+    if previous is not None and previous.status == "finished":
+        if job_key(previous.overrides) != job_key(overrides):
+            raise ConfigError(f"{out} holds another job's result ({' '.join(job_key(previous.overrides))}); "
+                              "give another sweep.name")
+        print(f"{out}: finished before, skipped")
+        return previous.objective
+    job = _without_sweep(cfg)
+    if previous is not None:
+        n = sum(1 for _ in out.glob("result.*.json"))
+        os.replace(out / RESULT_FILE, out / f"result.{n}.json")
+        job.overwrite = True
+    elif (out / "trainer.pt").exists():
+        print(f"{out}: a stopped run's checkpoint, resumed")
+        job.resume = str(out)
+    try:
+        sweep_job(cfg)
+    except ConfigError as exc:   # an adaptive sweeper's trial: refused here, before it starts
+        with recorded("train", cfg, out, reraise=False):
+            raise exc
+        return float("nan")
+    run_train(job, out, reraise=False)
+    result = read_result(out)
+    return result.objective if result is not None else float("nan")
+
+
+def _scene_common_reward(scene):
+    """The reward every controller of a scene is scored on: the scene's reward file (its paper
+    table's weights), whatever the training weights (Section 5.5's rescaled reward)."""
+    return compose_scene(scene.name)[1] if scene.name in _scene_files() else None
+
+
+def run_sweep_summary(sweep_dir: str | Path) -> dict:
+    """Select across the jobs of a sweep directory and write its summary (``fluidrl.sweep``)."""
+    from fluidrl.log.result import read_result
+    from fluidrl.sweep.select import Candidate, select
+    from fluidrl.sweep.summary import write_summary
+    from fluidrl.train import TASK_METRIC
+
+    sweep_dir = Path(sweep_dir)
+    results = []
+    for d in sorted((p for p in sweep_dir.iterdir() if p.is_dir() and not p.is_symlink()),
+                    key=lambda p: (len(p.name), p.name)):
+        r = read_result(d)
+        if r is not None:
+            results.append((d, r))
+        elif (d / ".hydra").is_dir():
+            results.append((d, None))
+    keys = [dict(ov.lstrip("+").split("=", 1) for ov in job_key(r.overrides) if "=" in ov) if r else {} for _, r in results]
+    varying = sorted({k for kv in keys for k in kv if len({kv2.get(k) for kv2 in keys if kv2}) > 1} - {"seed"})
+    jobs, candidates = [], []
+    for (d, r), kv in zip(results, keys, strict=True):
+        setting = " ".join(f"{k}={kv.get(k, '')}" for k in varying) or "(one setting)"
+        row = {"job": d.name, "setting": setting, "seed": int(kv.get("seed", (r.config.get("seed", 0) if r else 0))),
+               "status": r.status if r else "missing", "error": r.error if r else "no result (still running or killed)",
+               "run_dir": str(d), "objective": r.objective if r else float("nan")}
+        jobs.append(row)
+        if r is None or r.status != "finished":
+            continue
+        train, algo, policy, scene, reward, solver = train_job(_without_sweep(OmegaConf.create(r.config)))
+        # evaluated here with all cores, and a blow-up dumped into the job's own directory
+        solver = dataclasses.replace(solver, threads=0, blowup=dataclasses.replace(solver.blowup, dump_dir=str(d)))
+        candidates.append(Candidate(d.name, d, setting, train.seed, scene, _scene_common_reward(scene) or reward,
+                                    solver, TASK_METRIC.get(scene.kind, "return")))
+        row["seed"] = train.seed
+    # the sweep section of the last multirun into this directory (Hydra writes multirun.yaml)
+    sweep = SweepConfig()
+    if (sweep_dir / "multirun.yaml").is_file():
+        saved = OmegaConf.load(sweep_dir / "multirun.yaml")
+        if "sweep" in saved:
+            sweep = _to_typed(SweepConfig, saved.sweep, "sweep")
+    summary = select(candidates, sweep, on_progress=print)
+    summary["eval"] = (f"{sweep.eval_episodes} episodes from seed {sweep.eval_seed}, the mean action; fresh: "
+                       f"{sweep.fresh_episodes} from seed {sweep.fresh_seed}")
+    summary["sweep_dir"] = str(sweep_dir)
+    files = write_summary(sweep_dir, summary, jobs, f"sweep {sweep_dir.name}: {len(candidates)} of {len(jobs)} jobs finished")
+    print((sweep_dir / "summary.md").read_text())
+    print("files: " + ", ".join(str(p) for p in files.values()))
+    return summary

@@ -29,6 +29,10 @@ from fluidrl.rl.trpo import TrpoBatch, gae, trpo_step
 TRAIN_SEED_OFFSET = 2**31
 """Training episodes start from seeds >= 2^31; evaluation seeds are below (disjoint)."""
 
+class TrainingDiverged(RuntimeError):
+    """The policy or the KL of its step is no longer finite: training cannot go on."""
+
+
 Evaluator = Callable[[Callable[[dict], np.ndarray], int], dict]
 """``evaluate(act, iteration)`` -> {metric: (mean, low, high)}: the scene's protocol with the
 deterministic controller ``act(obs) -> (B, A)``."""
@@ -205,6 +209,9 @@ class Trainer:
                            line_search_shrink=algo.line_search_shrink, adaptive=algo.adaptive_kl,
                            delta_min=algo.delta_min, delta_max=algo.delta_max)
             self.delta = st.next_delta
+            if not (math.isfinite(st.kl_before) and all(bool(torch.isfinite(p).all()) for p in params)):
+                raise TrainingDiverged(f"iteration {i + 1}: the KL of the policy to the sampling one is {st.kl_before} "
+                                       "or a parameter is not finite; the last finite state is in trainer.pt")
 
         # the value network on the returns (its own Adam; the encoder is detached in it)
         with timer("time/value"):
