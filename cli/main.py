@@ -229,13 +229,14 @@ def _is_grid(sweeper: Any) -> bool:
     return str(sweeper.get("_target_", "")).endswith("BasicSweeper")
 
 
-def _check(command: Command, overrides: list[str], multirun: bool) -> list[list[str]]:
+def _check(command: Command, overrides: list[str], multirun: bool) -> tuple[list[list[str]], bool]:
     """Compose and type the config for every job the overrides describe; one-line exit on error.
 
     A grid (the basic sweeper: the command line's sweeps and the grid file's
     ``hydra.sweeper.params``) is checked job by job before the first starts; an adaptive sweeper's
     jobs are not known in advance, so the config without the swept keys is checked here and each
-    job checks its own config when it starts. Returns the jobs checked (their overrides).
+    job checks its own config when it starts. Returns the jobs checked (their overrides) and
+    whether they are a grid.
     """
     from hydra import compose, initialize_config_module
     from hydra.core.global_hydra import GlobalHydra
@@ -262,13 +263,14 @@ def _check(command: Command, overrides: list[str], multirun: bool) -> list[list[
                 _fail(f"{ov} is a sweep: add -m (--multirun) for one job per value, or write key=[a,b] for a list")
             if not parsed.is_sweep_override():
                 fixed.append(ov)
-        jobs = [overrides]
+        jobs, grid = [overrides], True
         if multirun:
             try:
                 sweeper = compose(command.config_name, overrides=fixed, return_hydra_config=True).hydra.sweeper
             except (HydraException, OmegaConfBaseException) as exc:
                 _fail(_describe(exc))
-            jobs = _expand_sweeps([*_sweeper_params(sweeper), *overrides], parser) if _is_grid(sweeper) else [fixed]
+            grid = _is_grid(sweeper)
+            jobs = _expand_sweeps([*_sweeper_params(sweeper), *overrides], parser) if grid else [fixed]
         for num, job in enumerate(jobs):
             try:
                 # with Hydra's own node (which the checks skip), to find the run directory too
@@ -283,7 +285,7 @@ def _check(command: Command, overrides: list[str], multirun: bool) -> list[list[
                 _fail(str(exc) if len(jobs) == 1 else f"job {num} ({' '.join(job)}): {exc}")
             except (HydraException, OmegaConfBaseException) as exc:
                 _fail(_describe(exc))
-    return jobs
+    return jobs, grid
 
 
 def _run_dir(cfg: Any, multirun: bool) -> tuple[str, Path]:
@@ -454,12 +456,12 @@ def _override_value(overrides: list[str], key: str) -> str | None:
     return found
 
 
-def _sweep_setup(overrides: list[str]) -> tuple[list[str], Path, int]:
+def _sweep_setup(overrides: list[str]) -> tuple[list[str], Path, int, Any]:
     """The overrides of a ``fluidrl sweep``: its grid file, its directory (given or named after its
     config), a quiet bar, and under joblib each job's share of the cores.
 
     Returns:
-        (overrides, sweep directory, jobs run at once).
+        (overrides, sweep directory, jobs run at once, the composed ``sweep`` section).
     """
     import hashlib
     import json
@@ -510,12 +512,13 @@ def _sweep_setup(overrides: list[str]) -> tuple[list[str], Path, int]:
     if "joblib" in str(launcher.get("_target_", "")):
         n = int(launcher.get("n_jobs", -1))
         parallel = cores() if n < 0 else max(1, n)
+        extra.append(f"hydra.launcher.n_jobs={parallel}")
         # each job's numba and torch threads: the cores shared out, so the machine is not oversubscribed
         share = max(1, cores() // parallel)
         for key in ("solver.threads", "torch_threads"):
             if _override_value(overrides, key) is None:
                 extra.append(f"{key}={share}")
-    return [*overrides, *extra], sweep_dir, parallel
+    return [*overrides, *extra], sweep_dir, parallel, base.sweep
 
 
 def _sweep(command: Command, overrides: list[str], flags: list[str]) -> int:
@@ -523,12 +526,12 @@ def _sweep(command: Command, overrides: list[str], flags: list[str]) -> int:
     from fluidrl.app import job_key
     from fluidrl.log.result import read_result
 
-    overrides, sweep_dir, parallel = _sweep_setup(overrides)
+    overrides, sweep_dir, parallel, sweep_section = _sweep_setup(overrides)
     if {"--cfg", "-c"} & set(flags):
         _run(command, overrides, flags)
         return 0
-    jobs = _check(command, overrides, multirun=True)
-    adaptive = not _grid_sweep(overrides)
+    jobs, grid = _check(command, overrides, multirun=True)
+    adaptive = not grid
     todo = len(jobs)
     if not adaptive:
         done = 0
@@ -544,15 +547,20 @@ def _sweep(command: Command, overrides: list[str], flags: list[str]) -> int:
               + (f", {parallel} at a time" if parallel > 1 else ""))
     else:
         print(f"fluidrl sweep: {sweep_dir}: an adaptive sweeper; each trial's config is checked when it starts")
+    status = 0
     try:
         if todo:
-            _run(command, overrides, [*flags, *([] if {"-m", "--multirun"} & set(flags) else ["-m"])])
-        _app_function("run_sweep_summary")(sweep_dir)
+            try:
+                _run(command, overrides, [*flags, *([] if {"-m", "--multirun"} & set(flags) else ["-m"])])
+            except SystemExit as exc:   # Hydra reported an error of the sweeper or launcher; summarise what ran
+                status = exc.code if isinstance(exc.code, int) else 1
+                print(f"fluidrl: the sweep stopped (status {status}); the finished jobs are summarised", file=sys.stderr)
+        _app_function("run_sweep_summary")(sweep_dir, sweep_section)
     except KeyboardInterrupt:
         print(f"fluidrl: interrupted; the finished jobs' results stay in {sweep_dir}; the same command resumes the "
               "sweep", file=sys.stderr)
         return EXIT_INTERRUPTED
-    return 0
+    return status
 
 
 def _fixed(overrides: list[str]) -> list[str]:
@@ -569,17 +577,6 @@ def _fixed(overrides: list[str]) -> list[str]:
         except HydraException:
             _fail(f"cannot parse override {ov!r}")
     return out
-
-
-def _grid_sweep(overrides: list[str]) -> bool:
-    """Whether a sweep's sweeper is Hydra's basic one (a grid known before it starts)."""
-    from hydra import compose, initialize_config_module
-
-    from fluidrl.app import CONFIG_MODULE
-
-    fixed = _fixed(overrides)
-    with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
-        return _is_grid(compose("train", overrides=fixed, return_hydra_config=True).hydra.sweeper)
 
 
 if __name__ == "__main__":

@@ -31,6 +31,8 @@ pretrain: ""                # an HDF5 file of fields (save_fields=true) to pre-t
 pretrain_steps: 1000
 resume: ""                  # a run directory to continue (give the same overrides as that run)
 progress: true
+ray_workers: 0              # sample the T trajectories on this many Ray actors (0: local batched sampling; needs the ray extra)
+ray_address: ""             # a Ray cluster (ray://host:10001, auto); empty: a local Ray of ray_workers CPUs
 
 hydra:
   job:

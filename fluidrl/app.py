@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import os
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -519,7 +520,7 @@ def run_train(cfg: DictConfig, output_dir: str | Path, reraise: bool = True) -> 
 
     # Evaluations score every run on one scale, the scene's own reward file (Tables 2-4's weights),
     # whatever weights it trained on: the paper's rescaled reward of Section 5.5.
-    eval_reward = compose_scene(scene.name)[1] if scene.name in _scene_files() else reward
+    eval_reward = _scene_common_reward(scene.name) or reward
     # a resumed run writes into the run it continues
     out = Path(train.resume) if train.resume else Path(output_dir)
     with run_directory(out), recorded("train", cfg, out, reraise=reraise) as result:
@@ -581,7 +582,7 @@ def recorded(command: str, cfg: DictConfig, run_dir: Path, reraise: bool = True)
     from fluidrl.log.result import RunResult, write_result
 
     def now() -> str:
-        return datetime.now(timezone.utc).isoformat(timespec="seconds")
+        return datetime.now(timezone.utc).isoformat(timespec="microseconds")
 
     config = {k: v for k, v in OmegaConf.to_container(cfg, resolve=True).items() if k != "hydra"}
     rec = _Recording(RunResult(command, "finished", str(run_dir), _job_overrides(), config, started=now()))
@@ -672,20 +673,31 @@ def run_sweep_job(cfg: DictConfig, output_dir: str | Path) -> float:
     except ConfigError as exc:   # an adaptive sweeper's trial: refused here, before it starts
         with recorded("train", cfg, out, reraise=False):
             raise exc
-        return float("nan")
-    run_train(job, out, reraise=False)
+    else:
+        run_train(job, out, reraise=False)
     result = read_result(out)
-    return result.objective if result is not None else float("nan")
+    objective = result.objective if result is not None else float("nan")
+    from hydra.core.hydra_config import HydraConfig
+
+    if objective != objective and HydraConfig.initialized() and not str(HydraConfig.get().sweeper._target_).endswith(
+            "BasicSweeper"):
+        # an adaptive sweeper takes a trial that raised as failed, and goes on (hydra-optuna-sweeper
+        # refuses a NaN value instead); a grid's job returns, so that the launcher runs the others
+        raise RuntimeError(f"{out}: {result.status if result else 'no result'}: {result.error if result else ''}")
+    return objective
 
 
-def _scene_common_reward(scene):
+@functools.lru_cache(maxsize=None)
+def _scene_common_reward(name: str):
     """The reward every controller of a scene is scored on: the scene's reward file (its paper
     table's weights), whatever the training weights (Section 5.5's rescaled reward)."""
-    return compose_scene(scene.name)[1] if scene.name in _scene_files() else None
+    return compose_scene(name)[1] if name in _scene_files() else None
 
 
-def run_sweep_summary(sweep_dir: str | Path) -> dict:
-    """Select across the jobs of a sweep directory and write its summary (``fluidrl.sweep``)."""
+def run_sweep_summary(sweep_dir: str | Path, cfg_sweep: Any = None) -> dict:
+    """Select across the jobs of a sweep directory and write its summary (``fluidrl.sweep``),
+    ranked as ``cfg_sweep`` (a ``sweep`` section) says; without it, as the directory's last grid
+    sweep did (Hydra's ``multirun.yaml``), else by the defaults."""
     from fluidrl.log.result import read_result
     from fluidrl.sweep.select import Candidate, select
     from fluidrl.sweep.summary import write_summary
@@ -714,12 +726,14 @@ def run_sweep_summary(sweep_dir: str | Path) -> dict:
         train, algo, policy, scene, reward, solver = train_job(_without_sweep(OmegaConf.create(r.config)))
         # evaluated here with all cores, and a blow-up dumped into the job's own directory
         solver = dataclasses.replace(solver, threads=0, blowup=dataclasses.replace(solver.blowup, dump_dir=str(d)))
-        candidates.append(Candidate(d.name, d, setting, train.seed, scene, _scene_common_reward(scene) or reward,
+        candidates.append(Candidate(d.name, d, setting, train.seed, scene, _scene_common_reward(scene.name) or reward,
                                     solver, TASK_METRIC.get(scene.kind, "return")))
         row["seed"] = train.seed
     # the sweep section of the last multirun into this directory (Hydra writes multirun.yaml)
     sweep = SweepConfig()
-    if (sweep_dir / "multirun.yaml").is_file():
+    if cfg_sweep is not None:
+        sweep = _to_typed(SweepConfig, cfg_sweep, "sweep")
+    elif (sweep_dir / "multirun.yaml").is_file():
         saved = OmegaConf.load(sweep_dir / "multirun.yaml")
         if "sweep" in saved:
             sweep = _to_typed(SweepConfig, saved.sweep, "sweep")

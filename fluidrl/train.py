@@ -88,8 +88,17 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
             "units": "m/s, cell-centred (u, v), row 0 at the floor, zero outside a liquid"})
     rrd = "train.rrd" if not train.resume else f"train_from_{start:05d}.rrd"
     logger = RerunLogger(out / rrd, recording_id=f"{scene.name}-train-{train.seed}")
+    sample = None
+    if train.ray_workers:
+        import functools
+
+        from fluidrl.rl.distributed import RaySampler
+
+        sample = RaySampler(functools.partial(_vector_env, scene, reward, solver), algo.trajectories, train.ray_workers,
+                            train.ray_address, threads=max(1, solver.threads))
     trainer = Trainer(env, policy, algo, train, out, horizon, evaluate=evaluator,
-                      meta={**run_meta(scene, solver), "seed": train.seed}, logger=logger, field_writer=field_writer)
+                      meta={**run_meta(scene, solver), "seed": train.seed}, logger=logger, field_writer=field_writer,
+                      sample=sample)
     if train.resume:
         trainer.restore(out)
     elif train.pretrain:
@@ -120,12 +129,14 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
                 progress.update(task, completed=int(row["iteration"]), status=status)
                 if "eval/return" in row:
                     plot_learning_curve(trainer.history, out / "learning_curve.png", title, metric)
+                    plotted[0] = int(row["iteration"])
 
             # Everything built so far (numba's type system, torch, Hydra: ~0.5M objects) lives for the
             # whole run; frozen, it leaves the collector's full passes, which cost up to seconds an
             # iteration when the rollouts' objects trigger them.
             gc.collect()
             gc.freeze()
+            plotted = [-1]
             trainer.run(on_iteration)
     except BaseException as exc:
         kept = [str(logger.close(partial=True))]
@@ -142,7 +153,8 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     if field_writer is not None:
         field_writer.close()
     history = trainer.history
-    plot_learning_curve(history, out / "learning_curve.png", title, metric)
+    if plotted[0] != trainer.iteration:   # the last iteration's evaluation drew it already
+        plot_learning_curve(history, out / "learning_curve.png", title, metric)
     last_eval = next((r for r in reversed(history) if "eval/return" in r), {})
     summary = {
         "scene": scene.name, "seed": train.seed, "iterations": trainer.iteration,
@@ -161,6 +173,14 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
           f"evaluation ({train.eval_episodes} episodes from seed {train.eval_seed}, mean action): {line}")
     print(f"run: {out}  (fluidrl play controller={out} ...; rerun {out / rrd})")
     return summary
+
+
+def _vector_env(scene, reward, solver, batch: int):
+    """The vector env of B members of a scene (built on a Ray actor by ``RaySampler``)."""
+    from fluidrl.scenes import build_scene
+    from fluidrl.scenes.env import FluidVectorEnv
+
+    return FluidVectorEnv(build_scene(scene, reward, solver, batch=batch))
 
 
 def _next_iteration(out: Path) -> int:

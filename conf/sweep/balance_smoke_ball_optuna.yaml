@@ -15,6 +15,7 @@ hydra:
     direction: maximize     # the last evaluation's mean return on the scene's common reward
     n_trials: 12
     n_jobs: 1               # trials launched together
+    max_failure_rate: 1.0   # a failed or refused trial is recorded (result.json) and the search goes on
     sampler:
       seed: 0
     params:

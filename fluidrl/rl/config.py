@@ -150,6 +150,12 @@ class TrainConfig:
     """A run directory whose checkpoint the run continues (the same overrides as that run)."""
     progress: bool = True
     """A progress bar on the terminal."""
+    ray_workers: int = 0
+    """Sample the T trajectories of an iteration on this many Ray actors (``fluidrl.rl.distributed``);
+    0: local batched sampling, in this process."""
+    ray_address: str = ""
+    """The Ray cluster to sample on (``ray://host:10001`` or ``auto``); empty: a local Ray of
+    ray_workers CPUs."""
 
     def validate(self) -> None:
         _check(0 <= self.seed < 2**31, "seed", "in [0, 2^31)", self.seed)
@@ -159,3 +165,6 @@ class TrainConfig:
         _check(self.record_every >= 1, "record_every", ">= 1", self.record_every)
         _check(0 <= self.torch_threads <= 256, "torch_threads", "in [0, 256]", self.torch_threads)
         _check(0 <= self.pretrain_steps <= 10**7, "pretrain_steps", "in [0, 1e7]", self.pretrain_steps)
+        _check(0 <= self.ray_workers <= 1024, "ray_workers", "in [0, 1024] (0: local sampling)", self.ray_workers)
+        _check(not self.ray_address or self.ray_workers > 0, "ray_address", "empty unless ray_workers > 0",
+               self.ray_address)

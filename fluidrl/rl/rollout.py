@@ -36,6 +36,8 @@ class Rollout:
     """Per reward term, (N, T)."""
     episodes: list[dict[str, float]] = field(default_factory=list)
     """Metrics of the episodes that ended during the rollout (``final_info``)."""
+    episode_ends: list[tuple[int, int]] = field(default_factory=list)
+    """(step, member) where each of ``episodes`` ended, in the same order (step, then member)."""
 
     @property
     def size(self) -> int:
@@ -52,8 +54,13 @@ def _values(policy: Policy, obs: dict[str, np.ndarray], chunk: int = 4096) -> np
     return out
 
 
-def collect(env, policy: Policy, steps: int, seeds: list[int], generator: torch.Generator) -> Rollout:
+def collect(env, policy: Policy, steps: int, seeds: list[int], generator: torch.Generator | None,
+            noise: np.ndarray | None = None) -> Rollout:
     """Reset every member from its seed, then step ``steps`` times with sampled actions.
+
+    The action noise is drawn from ``generator``, one (T, A) standard normal draw a step, or, where
+    ``noise`` (N, T, A) is given, taken from it (the members of a distributed rollout: the driver
+    draws the same numbers in the same order, ``fluidrl.rl.distributed``).
 
     The values V(s_t) are computed after the last step, in one batched pass: the parameters do
     not change during a rollout, so they are the sampling-time values, at a fraction of the cost
@@ -69,13 +76,15 @@ def collect(env, policy: Policy, steps: int, seeds: list[int], generator: torch.
     terminated, ended = np.zeros((steps, T)), np.zeros((steps, T))
     terms: dict[str, np.ndarray] = {}
     episodes: list[dict[str, float]] = []
+    episode_ends: list[tuple[int, int]] = []
     finals: list[tuple[int, int, dict]] = []
     for t in range(steps):
         for k, v in obs.items():
             store[k][t] = v
         with torch.no_grad():
             mean, log_std = policy(to_tensors(obs))
-            a = mean + log_std.exp() * torch.randn(mean.shape, generator=generator)
+            eps = torch.randn(mean.shape, generator=generator) if noise is None else torch.from_numpy(noise[t])
+            a = mean + log_std.exp() * eps
         actions[t], means[t], log_stds[t] = a.numpy(), mean.numpy(), log_std.detach().numpy()
         obs, r, term, trunc, infos = env.step(np.clip(actions[t], -1.0, 1.0))
         rewards[t], terminated[t], ended[t] = r, term, term | trunc
@@ -90,6 +99,7 @@ def collect(env, policy: Policy, steps: int, seeds: list[int], generator: torch.
                 em = fi["episode_metrics"]
                 for b in np.flatnonzero(fi["_episode_metrics"]):
                     episodes.append({k: float(v[b]) for k, v in em.items() if not k.startswith("_")})
+                    episode_ends.append((t, int(b)))
     values = _values(policy, {k: v.reshape(-1, *v.shape[2:]) for k, v in store.items()}).reshape(steps, T)
     next_values = np.empty_like(values)
     next_values[:-1] = values[1:]
@@ -98,4 +108,5 @@ def collect(env, policy: Policy, steps: int, seeds: list[int], generator: torch.
         v_final = _values(policy, {k: np.stack([f[2][k] for f in finals]) for k in obs})
         for (t, b, _), v in zip(finals, v_final, strict=True):
             next_values[t, b] = v
-    return Rollout(store, actions, means, log_stds, rewards, values, next_values, terminated, ended, terms, episodes)
+    return Rollout(store, actions, means, log_stds, rewards, values, next_values, terminated, ended, terms, episodes,
+                   episode_ends)

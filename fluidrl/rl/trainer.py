@@ -90,11 +90,15 @@ class Trainer:
         evaluate: the evaluation protocol (see :data:`Evaluator`); None skips evaluation.
         meta: entries saved with the policy and checked on resume (scene, grid, ...).
         logger: a ``fluidrl.log.rerun_log.RerunLogger`` or None.
+        sample: ``sample(policy, N, seeds, generator) -> Rollout``, the T trajectories of an
+            iteration; None: :func:`fluidrl.rl.rollout.collect` on ``env`` (local batched
+            sampling); ``fluidrl.rl.distributed.RaySampler`` samples them on Ray workers.
     """
 
     def __init__(self, env, policy_cfg: PolicyConfig, algo: AlgoConfig, train: TrainConfig, output_dir: Path,
                  horizon: int, evaluate: Evaluator | None = None, meta: dict | None = None, logger=None,
-                 field_writer=None):
+                 field_writer=None, sample: Callable | None = None):
+        self.sample = sample
         self.env, self.algo, self.train, self.out = env, algo, train, Path(output_dir)
         self.horizon, self.evaluate, self.logger, self.field_writer = horizon, evaluate, logger, field_writer
         torch.manual_seed(train.seed)
@@ -160,7 +164,9 @@ class Trainer:
 
         # line 3: T trajectories of N steps from this iteration's seeds
         with timer("time/sample"):
-            ro = collect(self.env, policy, self.horizon, episode_seeds(self.train.seed, i, T), self.generator)
+            seeds = episode_seeds(self.train.seed, i, T)
+            ro = (self.sample(policy, self.horizon, seeds, self.generator) if self.sample is not None
+                  else collect(self.env, policy, self.horizon, seeds, self.generator))
         with timer("time/log"):
             if self.field_writer is not None:
                 self.field_writer.append(ro.obs["field"].reshape(-1, *self.obs_shapes["field"]))
