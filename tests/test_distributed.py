@@ -52,7 +52,8 @@ def test_ray_rollouts_equal_local_rollouts_for_fixed_seeds() -> None:
     policy = Policy(PolicyConfig(), {k: tuple(v.shape) for k, v in env.single_observation_space.items()}, 3)
     seeds = [2**31 + k for k in range(T)]
     local = collect(env, policy, N, seeds, torch.Generator().manual_seed(7))
-    sampler = RaySampler(functools.partial(_env), T, workers=2)
+    # a factory the actors can import (this test module is not on their path)
+    sampler = RaySampler(functools.partial(make_env, "balance_smoke_ball", TINY), T, workers=2)
     try:
         remote = sampler(policy, N, seeds, torch.Generator().manual_seed(7))
     finally:
