@@ -282,7 +282,7 @@ def _check(command: Command, overrides: list[str], multirun: bool) -> tuple[list
                 if resume:
                     _check_not_in_use("resume", Path(resume))
             except ConfigError as exc:
-                _fail(str(exc) if len(jobs) == 1 else f"job {num} ({' '.join(job)}): {exc}")
+                _fail(str(exc) if len(jobs) == 1 else f"{exc} (job {num} of {len(jobs)}: {' '.join(job)})")
             except (HydraException, OmegaConfBaseException) as exc:
                 _fail(_describe(exc))
     return jobs, grid

@@ -23,7 +23,8 @@ def test_help_lists_each_command_on_one_line(tmp_path: Path) -> None:
     commands = [line.split(None, 1) for line in result.stdout.split("commands:\n")[1].split("\n\n")[0].splitlines()]
     assert commands == [["bench", "benchmark the solver: run time against error, table + JSON + PNG"],
                         ["play", "run a scene under a controller: task metrics, frames/s, Rerun recording (+ MP4)"],
-                        ["train", "train a controller by TRPO and the autoencoder (Algorithm 1): checkpoints, curves, Rerun"]]
+                        ["train", "train a controller by TRPO and the autoencoder (Algorithm 1): checkpoints, curves, Rerun"],
+                        ["sweep", "train on a grid of reward weights (Hydra multirun), rank on the common reward, mark the best"]]
 
 
 def test_command_help_shows_overrides_and_config_groups(tmp_path: Path) -> None:
@@ -33,11 +34,11 @@ def test_command_help_shows_overrides_and_config_groups(tmp_path: Path) -> None:
     assert "bench: mode, cases," in result.stdout
 
 
-@pytest.mark.parametrize("command", ["bench", "play", "train"])
+@pytest.mark.parametrize("command", ["bench", "play", "train", "sweep"])
 def test_every_command_has_help(tmp_path: Path, command: str) -> None:
     from fluidrl.cli.main import COMMANDS
 
-    assert set(COMMANDS) == {"bench", "play", "train"}   # a new command gets a row here
+    assert set(COMMANDS) == {"bench", "play", "train", "sweep"}   # a new command gets a row here
     result = run(command, "--help", cwd=tmp_path)
     assert result.returncode == 0 and result.stderr == "", result.stderr
     assert result.stdout.startswith(f"usage: fluidrl {command} ") and "examples:" in result.stdout

@@ -75,8 +75,9 @@ def test_every_group_option_is_composed_by_some_primary_config() -> None:
     """No YAML file in a group goes untested: each belongs to a group a primary config uses."""
     groups = {g.split("@")[0] for name in PRIMARY_CONFIGS for g in _groups_used(name)}
     for folder in CONF.iterdir():
-        # scene_base/ holds what scene variants share; each conf/scene/ file includes one
-        if folder.is_dir() and folder.name not in ("hydra", "__pycache__", "scene_base"):
+        # scene_base/ holds what scene variants share; each conf/scene/ file includes one; sweep/ holds
+        # fluidrl sweep's grids, added as +sweep=<name> (tests/test_sweep.py composes each)
+        if folder.is_dir() and folder.name not in ("hydra", "__pycache__", "scene_base", "sweep"):
             yamls = [p.name for p in folder.iterdir() if p.name.endswith(".yaml")]
             assert not yamls or folder.name in groups, f"conf/{folder.name}/ holds {yamls} but no primary config uses it"
 

@@ -78,6 +78,13 @@ CORPUS = [
     ("sweep_second_job_seed_negative", "play -m seed=0,-1", "seed must be >= 0"),
     ("sweep_second_job_dt_10", "play -m solver.dt=0.02,10", "solver.dt=10 s moves the flow"),
     ("train_seed_negative", "train seed=-1", "seed must be in [0, 2^31)"),
+    # fluidrl sweep: the grid file, the sweep section, every job of the grid
+    ("sweep_unknown_grid", "sweep sweep=nothing", "In 'train': Could not find 'sweep/nothing'; options: "),
+    ("sweep_scene_without_grid", "sweep scene=ballgame_winwin", "scene=ballgame_winwin has no default grid"),
+    ("sweep_name_with_a_slash", "sweep sweep.name=a/b", "sweep.name must be a directory name without '/'"),
+    ("sweep_top_0", "sweep sweep.top=0", "sweep.top must be in [1, 100]"),
+    ("sweep_interval_on_a_grid", "sweep reward.w_v=interval(0,1)", "override reward.w_v=interval(0,1): the basic sweeper"),
+    ("sweep_second_value_bad", "sweep reward.w_v=0 reward.w_e=0 algo.trajectories=2,0", "algo.trajectories must be in [1, 1024], got 0 (job 1 of 4"),
     ("train_a_ball_game", "train scene=ballgame_winwin", "scene.kind=winwin: training one network"),
     ("train_field_policy_on_low_dim", "train scene.observation=low_dim", "policy.encoder=small needs scene.observation=field"),
     ("train_pretrain_not_hdf5", "train pretrain={tmp}/a_file", "pretrain: {tmp}/a_file is not an HDF5 file"),

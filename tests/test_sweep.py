@@ -147,3 +147,21 @@ def test_a_sweep_killed_with_sigkill_resumes_without_rerunning_a_finished_job(tm
     assert f"4 jobs, {len(finished)} finished before" in done.stdout
     assert {j: (sweep / j / "train.json").stat().st_mtime_ns for j in stamps} == stamps
     assert all(read_result(j).status == "finished" for j in _jobs(sweep))
+
+
+GRIDS = sorted(p.stem for p in (Path(__file__).resolve().parents[1] / "conf" / "sweep").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("grid", GRIDS)
+def test_every_grid_file_composes_into_a_sweep_job(grid: str) -> None:
+    """Each conf/sweep file, composed onto train.yaml, gives a valid job (its sweep section and
+    train config) and, but base, a grid under hydra.sweeper.params."""
+    from hydra import compose, initialize_config_module
+
+    from fluidrl.app import CONFIG_MODULE, sweep_job
+
+    with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
+        cfg = compose("train", overrides=[f"+sweep={grid}"], return_hydra_config=True)
+    sweep, train, algo, *_ = sweep_job(cfg)
+    assert sweep.top >= 1 and algo.iterations >= 1
+    assert grid == "base" or len(cfg.hydra.sweeper.params) >= 2
