@@ -229,14 +229,15 @@ def _is_grid(sweeper: Any) -> bool:
     return str(sweeper.get("_target_", "")).endswith("BasicSweeper")
 
 
-def _check(command: Command, overrides: list[str], multirun: bool) -> tuple[list[list[str]], bool]:
+def _check(command: Command, overrides: list[str], multirun: bool,
+           done: Callable[[int, list[str]], bool] | None = None) -> tuple[list[list[str]], bool]:
     """Compose and type the config for every job the overrides describe; one-line exit on error.
 
     A grid (the basic sweeper: the command line's sweeps and the grid file's
     ``hydra.sweeper.params``) is checked job by job before the first starts; an adaptive sweeper's
     jobs are not known in advance, so the config without the swept keys is checked here and each
-    job checks its own config when it starts. Returns the jobs checked (their overrides) and
-    whether they are a grid.
+    job checks its own config when it starts. ``done(k, job)`` says whether job k finished before
+    (it is not checked again). Returns the jobs (their overrides) and whether they are a grid.
     """
     from hydra import compose, initialize_config_module
     from hydra.core.global_hydra import GlobalHydra
@@ -272,6 +273,8 @@ def _check(command: Command, overrides: list[str], multirun: bool) -> tuple[list
             grid = _is_grid(sweeper)
             jobs = _expand_sweeps([*_sweeper_params(sweeper), *overrides], parser) if grid else [fixed]
         for num, job in enumerate(jobs):
+            if grid and done is not None and done(num, job):
+                continue
             try:
                 # with Hydra's own node (which the checks skip), to find the run directory too
                 cfg = compose(command.config_name, overrides=[*job, f"hydra.job.num={num}"], return_hydra_config=True)
@@ -530,22 +533,25 @@ def _sweep(command: Command, overrides: list[str], flags: list[str]) -> int:
     if {"--cfg", "-c"} & set(flags):
         _run(command, overrides, flags)
         return 0
-    jobs, grid = _check(command, overrides, multirun=True)
-    adaptive = not grid
-    todo = len(jobs)
-    if not adaptive:
-        done = 0
-        for num, job in enumerate(jobs):
-            r = read_result(sweep_dir / str(num))
-            if r is not None and r.status == "finished":
-                if job_key(r.overrides) != job_key(job):
-                    _fail(f"{sweep_dir / str(num)} holds another sweep's job ({' '.join(job_key(r.overrides))}); "
-                          "give another sweep.name")
-                done += 1
-        todo = len(jobs) - done
-        print(f"fluidrl sweep: {sweep_dir}: {len(jobs)} jobs, {done} finished before, {todo} to run"
+    finished: set[int] = set()
+
+    def done(num: int, job: list[str]) -> bool:
+        r = read_result(sweep_dir / str(num))
+        if r is None or r.status != "finished":
+            return False
+        if job_key(r.overrides) != job_key(job):
+            _fail(f"{sweep_dir / str(num)} holds another sweep's job ({' '.join(job_key(r.overrides))}); "
+                  "give another sweep.name")
+        finished.add(num)
+        return True
+
+    jobs, grid = _check(command, overrides, multirun=True, done=done)
+    todo = len(jobs) - len(finished)
+    if grid:
+        print(f"fluidrl sweep: {sweep_dir}: {len(jobs)} jobs, {len(finished)} finished before, {todo} to run"
               + (f", {parallel} at a time" if parallel > 1 else ""))
     else:
+        todo = 1
         print(f"fluidrl sweep: {sweep_dir}: an adaptive sweeper; each trial's config is checked when it starts")
     status = 0
     try:
