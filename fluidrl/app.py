@@ -584,7 +584,9 @@ def recorded(command: str, cfg: DictConfig, run_dir: Path, reraise: bool = True)
     def now() -> str:
         return datetime.now(timezone.utc).isoformat(timespec="microseconds")
 
-    config = {k: v for k, v in OmegaConf.to_container(cfg, resolve=True).items() if k != "hydra"}
+    # Hydra's own node is left out unresolved (outside a Hydra run its ${hydra:...} cannot resolve)
+    config = {k: OmegaConf.to_container(cfg[k], resolve=True) if OmegaConf.is_config(cfg[k]) else cfg[k]
+              for k in cfg if k != "hydra"}
     rec = _Recording(RunResult(command, "finished", str(run_dir), _job_overrides(), config, started=now()))
     t0 = time.perf_counter()
     try:
