@@ -120,7 +120,7 @@ def _plot(curves: dict, path: Path, title: str) -> Path:
         ax.grid(alpha=0.3)
     axes[1].set_title("evaluations: the scene's common reward", fontsize=9)
     axes[0].set_title("training episodes: the training weights", fontsize=9)
-    if settings:
+    if axes[1].get_legend_handles_labels()[0]:
         axes[1].legend(fontsize=7)
     return _save(fig, path, title)
 
