@@ -29,6 +29,10 @@ from fluidrl.rl.trpo import TrpoBatch, gae, trpo_step
 TRAIN_SEED_OFFSET = 2**31
 """Training episodes start from seeds >= 2^31; evaluation seeds are below (disjoint)."""
 
+class TrainingDiverged(RuntimeError):
+    """The policy or the KL of its step is no longer finite: training cannot go on."""
+
+
 Evaluator = Callable[[Callable[[dict], np.ndarray], int], dict]
 """``evaluate(act, iteration)`` -> {metric: (mean, low, high)}: the scene's protocol with the
 deterministic controller ``act(obs) -> (B, A)``."""
@@ -86,11 +90,15 @@ class Trainer:
         evaluate: the evaluation protocol (see :data:`Evaluator`); None skips evaluation.
         meta: entries saved with the policy and checked on resume (scene, grid, ...).
         logger: a ``fluidrl.log.rerun_log.RerunLogger`` or None.
+        sample: ``sample(policy, N, seeds, generator) -> Rollout``, the T trajectories of an
+            iteration; None: :func:`fluidrl.rl.rollout.collect` on ``env`` (local batched
+            sampling); ``fluidrl.rl.distributed.RaySampler`` samples them on Ray workers.
     """
 
     def __init__(self, env, policy_cfg: PolicyConfig, algo: AlgoConfig, train: TrainConfig, output_dir: Path,
                  horizon: int, evaluate: Evaluator | None = None, meta: dict | None = None, logger=None,
-                 field_writer=None):
+                 field_writer=None, sample: Callable | None = None):
+        self.sample = sample
         self.env, self.algo, self.train, self.out = env, algo, train, Path(output_dir)
         self.horizon, self.evaluate, self.logger, self.field_writer = horizon, evaluate, logger, field_writer
         torch.manual_seed(train.seed)
@@ -156,10 +164,14 @@ class Trainer:
 
         # line 3: T trajectories of N steps from this iteration's seeds
         with timer("time/sample"):
-            ro = collect(self.env, policy, self.horizon, episode_seeds(self.train.seed, i, T), self.generator)
-        # the rollout's time, split: inside the environment (simulation, rewards, observations) and the policy's
-        timer.totals["time/simulate"] = ro.env_seconds
-        timer.totals["time/policy"] = timer.totals.pop("time/sample") - ro.env_seconds
+            seeds = episode_seeds(self.train.seed, i, T)
+            ro = (self.sample(policy, self.horizon, seeds, self.generator) if self.sample is not None
+                  else collect(self.env, policy, self.horizon, seeds, self.generator))
+        if self.sample is None:
+            # the local rollout's time, split: inside the environment (simulation, rewards,
+            # observations) and the policy's; remote sampling keeps one figure
+            timer.totals["time/simulate"] = ro.env_seconds
+            timer.totals["time/policy"] = timer.totals.pop("time/sample") - ro.env_seconds
         with timer("time/log"):
             if self.field_writer is not None:
                 self.field_writer.append(ro.obs["field"].reshape(-1, *self.obs_shapes["field"]))
@@ -208,6 +220,9 @@ class Trainer:
                            line_search_shrink=algo.line_search_shrink, adaptive=algo.adaptive_kl,
                            delta_min=algo.delta_min, delta_max=algo.delta_max)
             self.delta = st.next_delta
+            if not (math.isfinite(st.kl_before) and all(bool(torch.isfinite(p).all()) for p in params)):
+                raise TrainingDiverged(f"iteration {i + 1}: the KL of the policy to the sampling one is {st.kl_before} "
+                                       "or a parameter is not finite; the last finite state is in trainer.pt")
 
         # the value network on the returns (its own Adam; the encoder is detached in it)
         with timer("time/value"):
