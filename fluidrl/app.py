@@ -341,7 +341,8 @@ def scene_job(cfg: DictConfig, sections: tuple[str, ...] = ("scene", "reward", "
     if rkind not in REWARDS:
         raise ConfigError(f"reward.kind must be one of {tuple(REWARDS)}, got {rkind!r}")
     reward = _to_typed(REWARDS[rkind], cfg.reward, "reward")
-    scene.body.validate("scene.body")
+    if hasattr(scene, "body"):
+        scene.body.validate("scene.body")
     scene_classes(kind)[1].check(scene, reward, solver)
     check_dump_dir(solver)
     return scene, reward, solver
@@ -411,6 +412,8 @@ def make_env(scene: str = "balance_smoke_ball", overrides: tuple[str, ...] | lis
 
 
 _PLAY_KEYS = tuple(f.name for f in dataclasses.fields(PlayConfig))
+SHALLOW_KIND = "shallow_water"
+"""The 3D scene kind: its own solver (fluidrl.solver.shallow), no 2D video frames."""
 
 
 def play_job(cfg: DictConfig):
@@ -425,6 +428,8 @@ def play_job(cfg: DictConfig):
 
         check_controller(play.controller, scene, solver)
     extra = {}
+    if play.video and scene.kind == SHALLOW_KIND:
+        raise ConfigError("video=true draws 2D frames; scene.kind=shallow_water is recorded in play.rrd only (video=false)")
     if play.video:
         # the frames of episode 0 are kept until the MP4 is written: FRAME_SCALE^2 RGB pixels a cell
         from fluidrl.scenes.render import FRAME_SCALE
@@ -464,9 +469,10 @@ def train_job(cfg: DictConfig):
     if scene.kind in TWO_PLAYER_KINDS:
         raise ConfigError(f"scene.kind={scene.kind}: training one network for both players of a ball game on mirrored "
                           "observations is not built yet; train a balance scene or music")
-    n_act = ACTION_SPACE.shape[0]
+    n_act = scene.sources if scene.kind == SHALLOW_KIND else ACTION_SPACE.shape[0]
     if policy.mean_init and len(policy.mean_init) != n_act:
-        raise ConfigError(f"policy.mean_init: empty or {n_act} values (track, tilt, on/off), got {list(policy.mean_init)}")
+        what = "source depths" if scene.kind == SHALLOW_KIND else "track, tilt, on/off"
+        raise ConfigError(f"policy.mean_init: empty or {n_act} values ({what}), got {list(policy.mean_init)}")
     if policy.encoder != "none" and scene.observation != "field":
         raise ConfigError(f"policy.encoder={policy.encoder} needs scene.observation=field (or policy=mlp)")
     if train.pretrain:

@@ -25,7 +25,8 @@ from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
 from fluidrl.runtime import ThreadPolicy, set_threads
 from fluidrl.solver.config import ConfigError
 
-TASK_METRIC = {"balance": "distance", "music": "hit_rate", "winwin": "crossings", "zerosum": "steps"}
+TASK_METRIC = {"balance": "distance", "music": "hit_rate", "winwin": "crossings", "zerosum": "steps",
+               "shallow_water": "success"}
 """The metric the progress bar and the curve show, per scene kind."""
 
 

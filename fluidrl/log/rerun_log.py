@@ -138,6 +138,28 @@ class RerunLogger:
         """Log 2D polylines (e.g. a body's outline) under ``scene/<name>``: each strip [K, 2] in m."""
         self._stream.log(f"scene/{name}", rr.LineStrips2D([np.asarray(s, np.float32) for s in strips], colors=colors))
 
+    def mesh3d(self, name: str, vertices: np.ndarray, triangles: np.ndarray, colors=None, static: bool = False) -> None:
+        """Log a triangle mesh under ``scene/<name>``: vertices [N, 3] in m, triangles [M, 3] indices,
+        optional per-vertex colors [N, 3] uint8; ``static`` logs it once for every time."""
+        self._stream.log(f"scene/{name}", rr.Mesh3D(vertex_positions=np.asarray(vertices, np.float32),
+                                                    triangle_indices=np.asarray(triangles, np.uint32),
+                                                    vertex_colors=colors), static=static)
+
+    def spheres(self, name: str, centres: np.ndarray, radii, colors=None) -> None:
+        """Log solid spheres under ``scene/<name>``: centres [N, 3] and radii in m."""
+        self._stream.log(f"scene/{name}", rr.Ellipsoids3D(centers=np.asarray(centres, np.float32),
+                                                          radii=np.atleast_1d(np.asarray(radii, np.float32)),
+                                                          colors=colors, fill_mode="solid"))
+
+    def boxes3d(self, name: str, mins: np.ndarray, sizes: np.ndarray, colors=None) -> None:
+        """Log axis-aligned boxes under ``scene/<name>``: corners [N, 3] and sizes [N, 3] in m."""
+        self._stream.log(f"scene/{name}", rr.Boxes3D(mins=np.asarray(mins, np.float32),
+                                                     sizes=np.asarray(sizes, np.float32), colors=colors))
+
+    def points3d(self, name: str, positions: np.ndarray, radii=None, colors=None) -> None:
+        """Log 3D points under ``scene/<name>``: positions [N, 3] and radii in m."""
+        self._stream.log(f"scene/{name}", rr.Points3D(np.asarray(positions, np.float32), radii=radii, colors=colors))
+
     def close(self, partial: bool = False) -> Path:
         """Flush the recording and move it to its final path; later calls do nothing.
 

@@ -1,4 +1,4 @@
-"""The paper's 2D scenes (Section 5): configs, batched episodes, rewards, gymnasium/PettingZoo views.
+"""The paper's scenes (Section 5: the 2D ones and the 3D shallow-water one): configs, batched episodes, rewards, gymnasium/PettingZoo views.
 
 ``SCENE_KINDS`` maps a scene config's ``kind`` to its config schema and scene class (imported on
 first use, so that listing them loads no solver). ``build_scene`` makes the scene from typed
@@ -16,6 +16,7 @@ SCENE_KINDS = {
     "winwin": ("fluidrl.scenes.ballgame", "WinWinConfig", "WinWinScene"),
     "zerosum": ("fluidrl.scenes.ballgame", "ZeroSumConfig", "ZeroSumScene"),
     "music": ("fluidrl.scenes.music", "MusicConfig", "MusicScene"),
+    "shallow_water": ("fluidrl.scenes.shallow_water", "ShallowWaterConfig", "ShallowWaterScene"),
 }
 
 SCENE_NAMES = {
@@ -26,6 +27,7 @@ SCENE_NAMES = {
     "ballgame_winwin": "BallGameWinWin",
     "ballgame_zerosum": "BallGameZeroSum",
     "music": "MusicBallPlayer",
+    "shallow_water": "ShallowWater",
 }
 """conf/scene/<name>.yaml -> gymnasium id ``fluidrl/<Id>-v0``."""
 

@@ -115,6 +115,8 @@ class Scene:
     n_agents = 1
     agent_names = ("player",)
     reward_kind = "balance"
+    action_size = 3
+    """A player's action: track acceleration, tilt acceleration, on/off."""
 
     def __init__(self, config: SceneConfig, reward, solver: SolverConfig, batch: int = 1):
         self.flow = self.check(config, reward, solver)
@@ -274,6 +276,18 @@ class Scene:
 
     def feature_size(self) -> int:
         return 7 + 4 * len(self.own_jets(0)) + self.task_features(0).shape[1]
+
+    def observation_shapes(self) -> dict[str, tuple[int, ...]]:
+        """One player's observation shapes, without the batch axis (see :meth:`observe`)."""
+        shapes = {}
+        if self.config.observation == "field":
+            shapes["field"] = (2, self.sim.ny, self.sim.nx)
+        shapes["features"] = (self.feature_size(),)
+        return shapes
+
+    def idle_action(self) -> np.ndarray:
+        """(3,) a player's action that holds its jet still and off."""
+        return np.array([0.0, 0.0, -1.0])
 
     def observe(self, agent: int = 0) -> dict[str, np.ndarray]:
         """A player's observation (paper Sections 3.1, 4.1) in its own frame.

@@ -2,7 +2,13 @@
 ``VectorEnv`` (B simulations in one batched solver call per step), and, for the two-player ball
 games, a PettingZoo ``ParallelEnv`` (``fluidrl.scenes.multi``).
 
-A controller, here and in ``fluidrl play``, is a callable ``(obs, scene, agent) -> (B, 3)``: the
+What a scene gives these views (the 2D :class:`~fluidrl.scenes.base.Scene` and the 3D
+:class:`~fluidrl.scenes.shallow_water.ShallowWaterScene` alike): ``batch``, ``dt``,
+``n_agents``, ``action_size``, ``reset(members, seeds)``, ``step(world_action) -> StepResult``
+(reward terms, terminated/truncated, events), ``observe(agent)``, ``observation_shapes()``,
+``idle_action()``, ``episode_metrics(b)``, ``joint_action`` and ``to_world_action``.
+
+A controller, here and in ``fluidrl play``, is a callable ``(obs, scene, agent) -> (B, A)``: the
 player's observation (a dict of (B, ...) arrays), the scene (scripted controllers read its
 privileged state) and the player index; it returns that player's action in its own frame.
 
@@ -28,15 +34,17 @@ Controller = Callable[[dict, Scene, int], np.ndarray]
 
 def observation_space(scene: Scene) -> spaces.Dict:
     """One player's observation space (shapes without the batch axis), float32."""
-    parts = {}
-    if scene.config.observation == "field":
-        parts["field"] = spaces.Box(-np.inf, np.inf, (2, scene.sim.ny, scene.sim.nx), np.float32)
-    parts["features"] = spaces.Box(-np.inf, np.inf, (scene.feature_size(),), np.float32)
-    return spaces.Dict(parts)
+    return spaces.Dict({k: spaces.Box(-np.inf, np.inf, shape, np.float32)
+                        for k, shape in scene.observation_shapes().items()})
 
 
 ACTION_SPACE = spaces.Box(-1.0, 1.0, (3,), np.float32)
-"""One player's action: track acceleration, tilt acceleration, on/off (> 0), each in [-1, 1]."""
+"""One player's action in a 2D scene: track acceleration, tilt acceleration, on/off (> 0), each in [-1, 1]."""
+
+
+def action_space(scene: Scene) -> spaces.Box:
+    """One player's action space: ``scene.action_size`` values in [-1, 1] (ACTION_SPACE in 2D)."""
+    return spaces.Box(-1.0, 1.0, (scene.action_size,), np.float32)
 
 
 def random_controller(seed: int | None = None) -> Controller:
@@ -44,16 +52,14 @@ def random_controller(seed: int | None = None) -> Controller:
     rng = np.random.default_rng(seed)
 
     def act(obs: dict, scene: Scene, agent: int) -> np.ndarray:
-        return rng.uniform(-1.0, 1.0, (scene.batch, 3))
+        return rng.uniform(-1.0, 1.0, (scene.batch, scene.action_size))
 
     return act
 
 
 def idle_controller(obs: dict, scene: Scene, agent: int) -> np.ndarray:
-    """Jet off and still."""
-    a = np.zeros((scene.batch, 3))
-    a[:, 2] = -1.0
-    return a
+    """The scene's idle action (2D: jet off and still; shallow water: the rest depth)."""
+    return np.tile(scene.idle_action(), (scene.batch, 1))
 
 
 def _take(obs: dict, b) -> dict:
@@ -61,9 +67,9 @@ def _take(obs: dict, b) -> dict:
     return {k: np.array(v[b]) for k, v in obs.items()}
 
 
-def check_action(action, batch: int | None) -> np.ndarray:
-    """The action as float64 of shape (3,) or (batch, 3), or a ValueError saying what is wrong."""
-    shape = (3,) if batch is None else (batch, 3)
+def check_action(action, batch: int | None, size: int = 3) -> np.ndarray:
+    """The action as float64 of shape (size,) or (batch, size), or a ValueError saying what is wrong."""
+    shape = (size,) if batch is None else (batch, size)
     try:
         a = np.asarray(action, dtype=np.float64)
     except (TypeError, ValueError):
@@ -89,7 +95,7 @@ class _Stepper:
 
     def world_action(self, action: np.ndarray) -> np.ndarray:
         sc = self.scene
-        a = check_action(action, sc.batch)
+        a = check_action(action, sc.batch, sc.action_size)
         if sc.n_agents == 1:
             return a[:, None, :]
         other = self.opponent(sc.observe(1), sc, 1)
@@ -122,7 +128,7 @@ class FluidEnv(gym.Env):
         self.scene = scene
         self._stepper = _Stepper(scene, opponent)
         self.observation_space = observation_space(scene)
-        self.action_space = ACTION_SPACE
+        self.action_space = action_space(scene)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": round(1.0 / scene.dt)}
         self._needs_reset = True
@@ -142,7 +148,7 @@ class FluidEnv(gym.Env):
     def step(self, action):
         if self._needs_reset:
             raise RuntimeError("FluidEnv.step called on a finished episode (or before reset): call reset() first")
-        res = self.scene.step(self._stepper.world_action(check_action(action, None)[None]))
+        res = self.scene.step(self._stepper.world_action(check_action(action, None, self.scene.action_size)[None]))
         self._needs_reset = bool(res.terminated[0] or res.truncated[0])
         obs = _take(self.scene.observe(0), 0)
         info = self._stepper.infos(res, [0])[0]
@@ -174,7 +180,7 @@ class FluidVectorEnv(VectorEnv):
         self._stepper = _Stepper(scene, opponent)
         self.num_envs = scene.batch
         self.single_observation_space = observation_space(scene)
-        self.single_action_space = ACTION_SPACE
+        self.single_action_space = action_space(scene)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
 

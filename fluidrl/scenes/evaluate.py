@@ -58,7 +58,7 @@ def evaluate(scene: Scene, controllers: list, seed: int = 0, on_step=None, on_ep
 
     Args:
         scene: a scene whose batch is the number of episodes.
-        controllers: one controller ``(obs, scene, agent) -> (B, 3)`` per player.
+        controllers: one controller ``(obs, scene, agent) -> (B, scene.action_size)`` per player.
         on_step: called as ``on_step(scene, result)`` after every step (recording, video).
         on_episode: called as ``on_episode(k, metrics)`` when episode k ends (so a caller that is
             interrupted keeps the episodes that finished).
@@ -70,11 +70,10 @@ def evaluate(scene: Scene, controllers: list, seed: int = 0, on_step=None, on_ep
     steps = 0
     t0 = time.perf_counter()
     while not ended.all():
-        acts = [np.asarray(c(scene.observe(k), scene, k), dtype=np.float64).reshape(B, 3)
+        acts = [np.asarray(c(scene.observe(k), scene, k), dtype=np.float64).reshape(B, scene.action_size)
                 for k, c in enumerate(controllers)]
         world = scene.joint_action(acts) if scene.n_agents == 2 else acts[0][:, None, :]
-        world[ended, :, :] = 0.0
-        world[ended, :, 2] = -1.0
+        world[ended] = scene.idle_action()
         res = scene.step(world)
         steps += B
         if on_step is not None:

@@ -11,12 +11,16 @@ import numpy as np
 from fluidrl.log.rerun_log import RerunLogger
 from fluidrl.solver.record import log_solver_frame
 
-__all__ = ["RerunLogger", "log_scene_frame"]
+__all__ = ["RerunLogger", "log_scene_frame", "log_shallow_frame"]
 
 
 def log_scene_frame(log: RerunLogger, scene, result, member: int = 0) -> None:
     """One frame of a scene: the solver frame, static solids, the scene's markers (targets, the
-    pad to hit), each reward term per player (``reward/<player>/<term>``) and the step's events."""
+    pad to hit), each reward term per player (``reward/<player>/<term>``) and the step's events.
+    The shallow-water scene draws in 3D (:func:`log_shallow_frame`)."""
+    if scene.config.kind == "shallow_water":
+        log_shallow_frame(log, scene, result, member)
+        return
     sim = scene.sim
     log_solver_frame(log, sim, member)
     dx, ny = sim.dx, sim.ny
@@ -37,3 +41,49 @@ def log_scene_frame(log: RerunLogger, scene, result, member: int = 0) -> None:
     for name, values in result.events.items():
         if values[member]:
             log.scalar(f"events/{name}", 1.0)
+
+
+def _grid_triangles(ny: int, nx: int) -> np.ndarray:
+    """(2 (ny - 1)(nx - 1), 3) triangles of a regular (ny, nx) vertex grid, row-major."""
+    k = np.arange(ny * nx).reshape(ny, nx)
+    a, b, c, d = k[:-1, :-1].ravel(), k[:-1, 1:].ravel(), k[1:, :-1].ravel(), k[1:, 1:].ravel()
+    return np.concatenate([np.stack([a, b, d], 1), np.stack([a, d, c], 1)])
+
+
+def log_shallow_frame(log: RerunLogger, scene, result, member: int = 0) -> None:
+    """One 3D frame of the shallow-water scene (x along, y across, z up, m): the terrain (once,
+    static) and the water surface as meshes over the cell centres, the ball as a sphere, the
+    source regions as boxes on the left wall whose height is the imposed depth, the target as a
+    point, each reward term and the step's events."""
+    sim = scene.sim
+    x, y = sim.geometry.cell_centres()
+    X, Y = np.meshgrid(x, y)
+    tris = _grid_triangles(sim.ny, sim.nx)
+    if not getattr(log, "_shallow_terrain", False):
+        bed = np.stack([X.ravel(), Y.ravel(), sim.bed.ravel()], 1)
+        log.mesh3d("shallow/terrain", bed, tris, colors=np.tile([150, 120, 80], (bed.shape[0], 1)).astype(np.uint8),
+                   static=True)
+        log._shallow_terrain = True
+    h = sim.depth[member]
+    wet = h > 1e-4
+    # dry cells sit just under the terrain so the surface mesh shows only water
+    z = np.where(wet, sim.surface[member], sim.bed - 1e-3)
+    surface = np.stack([X.ravel(), Y.ravel(), z.ravel()], 1)
+    shade = np.clip(h.ravel() / max(scene.config.source_max, 1e-9), 0.0, 1.0)
+    colors = np.stack([40 + 0 * shade, 90 + 80 * (1 - shade), 160 + 95 * shade], 1).astype(np.uint8)
+    log.mesh3d("shallow/water", surface, tris, colors=colors)
+    log.spheres("shallow/ball", scene.ball_state[member:member + 1, :3], scene.config.ball.radius,
+                colors=[220, 40, 40])
+    K = scene.config.sources
+    dy = scene.height / K
+    depth = sim.source_depth[member, :K]
+    mins = np.stack([np.zeros(K), np.arange(K) * dy, np.zeros(K)], 1)
+    sizes = np.stack([np.full(K, 0.03), np.full(K, dy), depth], 1)
+    log.boxes3d("shallow/sources", mins, sizes, colors=[220, 60, 60])
+    log.points3d("shallow/target", scene.target[member:member + 1], radii=0.04, colors=[40, 200, 60])
+    for term, values in result.terms.items():
+        log.scalar(f"reward/player/{term}", float(values[member, 0]))
+    for name, values in result.events.items():
+        if values[member]:
+            log.scalar(f"events/{name}", 1.0)
+    log.scalar("shallow/substeps", float(scene.substeps[member]))

@@ -72,7 +72,27 @@ class MusicReward:
         _check(self.w_t >= 0.0, "reward.w_t", ">= 0", self.w_t)
 
 
-REWARDS = {"balance": BalanceReward, "winwin": WinWinReward, "zerosum": ZeroSumReward, "music": MusicReward}
+@dataclass
+class ShallowWaterReward:
+    """Eq. 9 (Section 5.4): r = delta_cross / (|x - x*| + offset)."""
+
+    kind: str = "shallow_water"
+    offset: float = 0.1
+    """The 0.1 m of Eq. 9: bounds the reward of a perfect crossing at 1 / offset."""
+
+    def validate(self) -> None:
+        _check(self.offset > 0.0, "reward.offset", "> 0 m", self.offset)
+
+
+def shallow_water_terms(w: ShallowWaterReward, crossed: np.ndarray, distance: np.ndarray) -> dict[str, np.ndarray]:
+    """Eq. 9 on B simulations. ``crossed`` (B,) is delta_cross: 1 on the step the ball moves past
+    the target along the crossing axis (paid once: the episode ends there), ``distance`` (B,) the
+    distance to the target along the other horizontal axis at that step, m."""
+    return {"cross": np.where(crossed, 1.0 / (np.abs(distance) + w.offset), 0.0)}
+
+
+REWARDS = {"balance": BalanceReward, "winwin": WinWinReward, "zerosum": ZeroSumReward, "music": MusicReward,
+           "shallow_water": ShallowWaterReward}
 
 
 def balance_terms(w: BalanceReward, centre: np.ndarray, velocity: np.ndarray, jet_on: np.ndarray, target: np.ndarray,

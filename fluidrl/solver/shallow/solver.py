@@ -1,0 +1,221 @@
+"""The batched shallow-water solver: B independent simulations of one basin, stepped by the
+Kurganov-Petrova (2007) kernels of ``fluidrl.solver.shallow.kernels``.
+
+Frame and units: x along the ``nx`` columns (``width`` m), y along the ``ny`` rows (``height``
+m), z up; SI units. Cell-centred fields are (B, ny, nx), row 0 at y = 0. The left wall (x = 0)
+may carry source regions that impose a water depth (an inflow/outflow boundary); every other wall
+reflects.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from fluidrl.solver.config import _check
+from fluidrl.solver.shallow import kernels as kk
+
+
+@dataclass
+class ShallowNumerics:
+    """The numerics of the central-upwind scheme (defaults as in KP07 and metno/gpu-ocean)."""
+
+    gravity: float = 9.81
+    """g, m/s^2."""
+    theta: float = 1.3
+    """Generalised minmod parameter in [1, 2] (1: plain minmod; gpu-ocean's KP07 uses 1.3)."""
+    kappa: float = 1e-3
+    """Desingularisation depth, m: velocities of layers thinner than ~kappa are damped to 0."""
+    cfl: float = 0.25
+    """Sub-step dt = cfl min(dx / a_x, dy / a_y); KP07's positivity holds for cfl <= 1/4 in 2D."""
+    max_substeps: int = 20000
+    """A member needing more sub-steps than this in one call is reported as blown up."""
+
+    def validate(self, key: str = "scene.numerics") -> None:
+        _check(self.gravity > 0.0, f"{key}.gravity", "> 0 m/s^2", self.gravity)
+        _check(1.0 <= self.theta <= 2.0, f"{key}.theta", "in [1, 2]", self.theta)
+        _check(self.kappa > 0.0, f"{key}.kappa", "> 0 m", self.kappa)
+        _check(0.0 < self.cfl <= 0.25, f"{key}.cfl", "in (0, 0.25] (KP07's positivity bound in 2D)", self.cfl)
+        _check(self.max_substeps >= 1, f"{key}.max_substeps", ">= 1", self.max_substeps)
+
+
+@dataclass
+class ShallowGeometry:
+    """A basin: the grid, the bed at cell corners and the left wall's source regions."""
+
+    nx: int
+    ny: int
+    width: float
+    """Extent in x, m."""
+    height: float
+    """Extent in y, m."""
+    bed_corners: np.ndarray
+    """(ny + 1, nx + 1) bed elevation at the cell corners, m (continuous, bilinear in a cell)."""
+    source_region: np.ndarray = field(default=None)
+    """(ny,) int: per row of the left wall, the index of the source region there, or -1 (wall)."""
+    sources: int = 0
+    """K, the number of source regions."""
+
+    def __post_init__(self):
+        if self.source_region is None:
+            self.source_region = -np.ones(self.ny, dtype=np.int64)
+        self.source_region = np.ascontiguousarray(self.source_region, dtype=np.int64)
+        if self.bed_corners.shape != (self.ny + 1, self.nx + 1):
+            raise ValueError(f"bed_corners must have shape {(self.ny + 1, self.nx + 1)}, got {self.bed_corners.shape}")
+
+    @property
+    def dx(self) -> float:
+        return self.width / self.nx
+
+    @property
+    def dy(self) -> float:
+        return self.height / self.ny
+
+    def cell_centres(self) -> tuple[np.ndarray, np.ndarray]:
+        """(x (nx,), y (ny,)) of the cell centres, m."""
+        return (np.arange(self.nx) + 0.5) * self.dx, (np.arange(self.ny) + 0.5) * self.dy
+
+
+class BlowUp(RuntimeError):
+    """A member's state became non-finite or it needed more sub-steps than allowed."""
+
+    def __init__(self, message: str, step: int, scene: str, dump_path: Path | None):
+        super().__init__(message)
+        self.step, self.scene, self.dump_path = step, scene, dump_path
+
+
+class ShallowWaterSolver:
+    """B shallow-water simulations over one bed.
+
+    Args:
+        geometry: the basin.
+        numerics: the scheme's parameters.
+        batch: B.
+        name: names the simulation in blow-up messages.
+
+    State: ``q`` (B, 3, ny + 4, nx + 4) the cell averages (w, hu, hv) with 2 ghost layers
+    (``fluidrl.solver.shallow.kernels``); ``source_depth`` (B, K) the depth each source region
+    imposes, m, read at every sub-step (set it before :meth:`step`).
+    """
+
+    def __init__(self, geometry: ShallowGeometry, numerics: ShallowNumerics, batch: int = 1, name: str = "shallow"):
+        numerics.validate()
+        self.geometry, self.numerics, self.batch, self.name = geometry, numerics, batch, name
+        g = geometry
+        self.nx, self.ny, self.dx, self.dy = g.nx, g.ny, g.dx, g.dy
+        corners = np.pad(np.asarray(g.bed_corners, dtype=np.float64), 2, mode="reflect")   # (ny + 5, nx + 5)
+        self.b_cell = 0.25 * (corners[:-1, :-1] + corners[1:, :-1] + corners[:-1, 1:] + corners[1:, 1:])
+        self.b_face_x = np.ascontiguousarray(0.5 * (corners[:-1, :] + corners[1:, :]))      # (P, Q + 1)
+        self.b_face_y = np.ascontiguousarray(0.5 * (corners[:, :-1] + corners[:, 1:]))      # (P + 1, Q)
+        P, Q = g.ny + 4, g.nx + 4
+        self.q = np.zeros((batch, 3, P, Q))
+        self.q[:, 0] = self.b_cell
+        self._q1 = np.zeros_like(self.q)
+        self._fx = np.zeros((batch, 3, g.ny, g.nx + 1))
+        self._fy = np.zeros((batch, 3, g.ny + 1, g.nx))
+        self.source_depth = np.zeros((batch, max(g.sources, 1)))
+        self.substeps = np.zeros(batch, dtype=np.int64)
+        """(B,) sub-steps the last :meth:`step` took."""
+        self.depth_added = np.zeros(batch)
+        """(B,) depth the positivity clamp added in the last step (round-off only), m summed over cells."""
+        self.step_count = 0
+        self.time = 0.0
+        self._numerics = (g.dx, g.dy, numerics.gravity, numerics.theta, numerics.kappa, numerics.cfl)
+
+    # ------------------------------------------------------------------------------------------
+    def set_still(self, members, level: float) -> None:
+        """Still water of surface elevation ``level`` m (dry where the bed is higher)."""
+        idx = np.atleast_1d(members)
+        self.q[idx, 0] = np.maximum(level, self.b_cell)
+        self.q[idx, 1:] = 0.0
+
+    def set_depth(self, members, h: np.ndarray, hu: np.ndarray | None = None, hv: np.ndarray | None = None) -> None:
+        """Interior depth (ny, nx) (and discharges) of the members; ghosts are filled by step."""
+        idx = np.atleast_1d(members)
+        s = np.s_[2:self.ny + 2, 2:self.nx + 2]
+        self.q[idx, 0, s[0], s[1]] = self.b_cell[s] + np.maximum(h, 0.0)
+        self.q[idx, 1, s[0], s[1]] = 0.0 if hu is None else hu
+        self.q[idx, 2, s[0], s[1]] = 0.0 if hv is None else hv
+
+    def step(self, t_end: float) -> np.ndarray:
+        """Advance every member by t_end seconds (as many CFL-bounded sub-steps as each needs).
+
+        Returns:
+            (B,) sub-steps taken.
+
+        Raises:
+            BlowUp: a member's state is not finite or it ran out of sub-steps; the state is dumped.
+        """
+        kk.advance_kp07(self.q, self._q1, self._fx, self._fy, self.b_cell, self.b_face_x, self.b_face_y,
+                        self.geometry.source_region, self.source_depth, self._numerics, float(t_end),
+                        self.numerics.max_substeps, self.substeps, self.depth_added)
+        self.step_count += 1
+        self.time += t_end
+        self._check(t_end)
+        return self.substeps
+
+    def _check(self, t_end: float) -> None:
+        finite = np.isfinite(self.q).reshape(self.batch, -1).all(axis=1)
+        short = self.substeps >= self.numerics.max_substeps
+        bad = np.flatnonzero(~finite | short)
+        if bad.size == 0:
+            return
+        b = int(bad[0])
+        what = "non-finite fields" if not finite[b] else (
+            f"{self.substeps[b]} sub-steps did not reach dt = {t_end:g} s (scene.numerics.max_substeps)")
+        where = f"blow-up in scene '{self.name}' at step {self.step_count} (t = {self.time:.4g} s, batch member {b})"
+        path = Path(f"blowup_{self.name}_step{self.step_count}.npz")
+        try:
+            np.savez(path, q=self.q, source_depth=self.source_depth, b_cell=self.b_cell, substeps=self.substeps)
+        except OSError:
+            path = None
+        raise BlowUp(f"{where}: {what}; state dumped to {path}", self.step_count, self.name, path)
+
+    # ------------------------------------------------------------------------------------------
+    # fields (B, ny, nx), m and m/s
+    # ------------------------------------------------------------------------------------------
+    def _interior(self, k: int) -> np.ndarray:
+        return self.q[:, k, 2:self.ny + 2, 2:self.nx + 2]
+
+    @property
+    def surface(self) -> np.ndarray:
+        """w = h + B, m."""
+        return self._interior(0)
+
+    @property
+    def bed(self) -> np.ndarray:
+        """(ny, nx) B at cell centres, m."""
+        return self.b_cell[2:self.ny + 2, 2:self.nx + 2]
+
+    @property
+    def depth(self) -> np.ndarray:
+        return np.maximum(self.surface - self.bed, 0.0)
+
+    @property
+    def hu(self) -> np.ndarray:
+        return self._interior(1)
+
+    @property
+    def hv(self) -> np.ndarray:
+        return self._interior(2)
+
+    def velocity(self) -> tuple[np.ndarray, np.ndarray]:
+        """Desingularised cell velocities (u, v), each (B, ny, nx), m/s."""
+        h = self.depth
+        h4 = h**4
+        k4 = self.numerics.kappa**4
+        den = np.sqrt(h4 + np.maximum(h4, k4))
+        return np.sqrt(2.0) * h * self.hu / den, np.sqrt(2.0) * h * self.hv / den
+
+    def volume(self) -> np.ndarray:
+        """(B,) water volume, m^3."""
+        return self.depth.sum(axis=(1, 2)) * self.dx * self.dy
+
+    def sample(self, points: np.ndarray) -> np.ndarray:
+        """(B, 6) bilinear (h, w, u, v, dw/dx, dw/dy) at one point (x, y, .) per member (B, 3)."""
+        out = np.zeros((self.batch, 6))
+        kk.sample_surface(self.q, self.b_cell, np.ascontiguousarray(points, dtype=np.float64), self.dx, self.dy,
+                          self.numerics.kappa, out)
+        return out
