@@ -236,7 +236,7 @@ class ShallowWaterScene:
             rng = self.rngs[b]
             x0, x1, y0, y1 = c.init_box
             self.ball_state[b] = (rng.uniform(x0, x1), rng.uniform(y0, y1),
-                                  c.initial_depth - c.ball.radius + self.draft, 0.0, 0.0, 0.0)
+                                  c.initial_depth + c.ball.radius - self.draft, 0.0, 0.0, 0.0)
             trng = np.random.default_rng([c.target_seed, int(b)]) if c.fixed_targets else rng
             tx0, tx1, ty0, ty1 = c.target_box
             self.target[b] = (trng.uniform(tx0, tx1), trng.uniform(ty0, ty1), c.initial_depth)
