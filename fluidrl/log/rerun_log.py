@@ -138,12 +138,17 @@ class RerunLogger:
         """Log 2D polylines (e.g. a body's outline) under ``scene/<name>``: each strip [K, 2] in m."""
         self._stream.log(f"scene/{name}", rr.LineStrips2D([np.asarray(s, np.float32) for s in strips], colors=colors))
 
-    def mesh3d(self, name: str, vertices: np.ndarray, triangles: np.ndarray, colors=None, static: bool = False) -> None:
+    def mesh3d(self, name: str, vertices: np.ndarray | None, triangles: np.ndarray | None = None, colors=None,
+               static: bool = False) -> None:
         """Log a triangle mesh under ``scene/<name>``: vertices [N, 3] in m, triangles [M, 3] indices,
-        optional per-vertex colors [N, 3] uint8; ``static`` logs it once for every time."""
-        self._stream.log(f"scene/{name}", rr.Mesh3D(vertex_positions=np.asarray(vertices, np.float32),
-                                                    triangle_indices=np.asarray(triangles, np.uint32),
-                                                    vertex_colors=colors), static=static)
+        optional per-vertex colors [N, 3] uint8; ``static`` logs it once for every time. A field
+        given as None is left as last logged (a moving mesh logs its triangles once, static, and
+        then only its vertices: ~4x less per frame)."""
+        fields = {"vertex_positions": None if vertices is None else np.asarray(vertices, np.float32),
+                  "triangle_indices": None if triangles is None else np.asarray(triangles, np.uint32),
+                  "vertex_colors": colors}
+        self._stream.log(f"scene/{name}", rr.Mesh3D.from_fields(**{k: v for k, v in fields.items() if v is not None}),
+                         static=static)
 
     def spheres(self, name: str, centres: np.ndarray, radii, colors=None) -> None:
         """Log solid spheres under ``scene/<name>``: centres [N, 3] and radii in m."""

@@ -145,7 +145,9 @@ class Policy(nn.Module):
         if self.uses_field:
             if "field" not in self.obs_shapes:
                 raise ValueError("policy.encoder needs the velocity field: use scene.observation=field or policy=mlp")
-            self.field_norm = RunningNorm((2, 1, 1), reduce_dims=(0, 2, 3), clip=obs_clip, center=False)
+            # one scale per channel: (u, v) in 2D, (h, u, v) for shallow water
+            self.field_norm = RunningNorm((self.obs_shapes["field"][0], 1, 1), reduce_dims=(0, 2, 3), clip=obs_clip,
+                                          center=False)
             self.autoencoder = FieldAutoencoder(cfg, self.obs_shapes["field"])
             n_in = cfg.features + n_feat
         else:

@@ -63,6 +63,7 @@ def log_shallow_frame(log: RerunLogger, scene, result, member: int = 0) -> None:
         bed = np.stack([X.ravel(), Y.ravel(), sim.bed.ravel()], 1)
         log.mesh3d("shallow/terrain", bed, tris, colors=np.tile([150, 120, 80], (bed.shape[0], 1)).astype(np.uint8),
                    static=True)
+        log.mesh3d("shallow/water", None, tris, static=True)
         log._shallow_terrain = True
     h = sim.depth[member]
     wet = h > 1e-4
@@ -71,7 +72,7 @@ def log_shallow_frame(log: RerunLogger, scene, result, member: int = 0) -> None:
     surface = np.stack([X.ravel(), Y.ravel(), z.ravel()], 1)
     shade = np.clip(h.ravel() / max(scene.config.source_max, 1e-9), 0.0, 1.0)
     colors = np.stack([40 + 0 * shade, 90 + 80 * (1 - shade), 160 + 95 * shade], 1).astype(np.uint8)
-    log.mesh3d("shallow/water", surface, tris, colors=colors)
+    log.mesh3d("shallow/water", surface, colors=colors)
     log.spheres("shallow/ball", scene.ball_state[member:member + 1, :3], scene.config.ball.radius,
                 colors=[220, 40, 40])
     K = scene.config.sources
