@@ -235,7 +235,9 @@ def run_bench(cfg: DictConfig, output_dir: str | Path) -> dict:
     # Imported here so that checking a config (and `fluidrl --help`) does not load numba kernels.
     from fluidrl.bench.solver_bench import run
 
-    scenes = {name: compose_scene(name) for name in bench.scenes} if "scenes" in bench.cases else None
+    scenes = {name: compose_scene(name) for name in bench.scenes} if "scenes" in bench.cases else {}
+    if "shallow_water" in bench.cases:
+        scenes["shallow_water"] = compose_scene("shallow_water")
     with run_directory(Path(output_dir)):
         return run(bench=bench, solver=solver, output_dir=Path(output_dir), scenes=scenes)
 

@@ -212,13 +212,16 @@ def test_the_stability_limit_is_twice_the_fastest_shipped_scene() -> None:
     cfls = {}
     for name in _scene_names():
         scene, _, solver = app.compose_scene(name)
+        if not hasattr(scene, "jets"):     # shallow water: its sub-steps are CFL-bounded by construction
+            continue
         fastest = max([jet.speed for jet in scene.jets] + [scene.init_speed])
         cfls[name] = fastest * solver.dt / solver.dx
     assert max(cfls.values()) == pytest.approx(SHIPPED_CFL), cfls
     assert TESTED_CFL == 2.0 * SHIPPED_CFL
 
 
-@pytest.mark.parametrize("name", ["balance_smoke_cross", "balance_liquid_cross", "ballgame_winwin", "music"])
+@pytest.mark.parametrize("name", ["balance_smoke_cross", "balance_liquid_cross", "ballgame_winwin", "music",
+                                  "shallow_water"])
 def test_memory_estimate_covers_every_kind_of_scene(name: str) -> None:
     """app.SOLVER_BYTES_PER_CELL bounds the arrays a scene and its solver hold per cell and
     simulation (the heaviest of each kind, on the training grid, where the fixed arrays weigh more

@@ -6,8 +6,18 @@
 defaults:
   - /shallow_water_scene_schema@scene
   - override /reward: shallow_water
-  - override /solver: shallow_water
   - _self_
+
+# The grid and env step (the incompressible solver's other keys are unused here; the shallow-water
+# numerics are scene.numerics, fluidrl.solver.shallow.ShallowNumerics). conf/train.yaml trains on
+# half this grid, as for the 2D scenes.
+solver:
+  width: 2.5                  # W, m (Table 5), along the tank: from the sources to the target
+  height: 1.5                 # H, m (Table 5), across the tank
+  nx: 160                     # n_W (Table 5)
+  ny: 96                      # n_H (Table 5)
+  dt: 0.02                    # env step, s; not in the paper (Table 5 gives none): N = 500 steps are 10 s; the solver
+                              # takes as many CFL-bounded sub-steps inside it as it needs
 
 scene:
   kind: shallow_water

@@ -14,7 +14,8 @@ from fluidrl.solver.config import _check
 from fluidrl.solver.spec import BodySpec
 
 BENCH_MODES = ("quick", "full")
-BENCH_CASES = ("taylor_green", "cavity_re100", "cavity_re400", "smoke_jet", "smoke_body", "liquid", "scenes")
+BENCH_CASES = ("taylor_green", "cavity_re100", "cavity_re400", "smoke_jet", "smoke_body", "liquid", "scenes",
+               "shallow_water")
 SCENES = ("balance_smoke_ball", "balance_smoke_cross", "balance_liquid_ball", "balance_liquid_cross", "ballgame_winwin",
           "ballgame_zerosum", "music")
 

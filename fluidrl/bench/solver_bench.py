@@ -97,6 +97,11 @@ def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path, scenes: dict
 
             results["cases"][case] = case_scenes(bench, scenes or {}, full)
             continue
+        if case == "shallow_water":
+            from fluidrl.bench.shallow_bench import case_shallow_water
+
+            results["cases"][case] = case_shallow_water(bench, (scenes or {})["shallow_water"], full)
+            continue
         results["cases"][case] = CASES[case](bench, solver, output_dir, full)
     try:
         results["machine"]["threading_layer"] = numba.threading_layer()
@@ -445,6 +450,11 @@ def _print_table(results: dict) -> None:
 
             console.print(scene_table(res))
             continue
+        if case == "shallow_water":
+            from fluidrl.bench.shallow_bench import shallow_table
+
+            console.print(shallow_table(res))
+            continue
         table = Table(title=f"{case}: {res['metric']}")
         for col in ("config", "error", "order", "time (s/sim s)", "steps/s", "PCG it", "max |div|", "pareto"):
             table.add_column(col)
@@ -502,7 +512,7 @@ def _plot(results: dict, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    results = {**results, "cases": {k: v for k, v in results["cases"].items() if k != "scenes"}}
+    results = {**results, "cases": {k: v for k, v in results["cases"].items() if k not in ("scenes", "shallow_water")}}
     if not results["cases"]:
         return
     n = len(results["cases"])

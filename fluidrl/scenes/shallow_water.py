@@ -88,8 +88,8 @@ class FloatingBall:
 
 @dataclass
 class ShallowWaterConfig:
-    """``conf/scene/shallow_water.yaml``; the grid, the env step dt and g are the solver's
-    (``conf/solver/shallow_water.yaml``)."""
+    """``conf/scene/shallow_water.yaml``; the grid, the env step dt and g are the solver section's
+    (set by the same file)."""
 
     kind: str = "shallow_water"
     name: str = "shallow_water"
@@ -218,8 +218,8 @@ class ShallowWaterScene:
                solver.ny)
         if solver.width <= config.hill_width or solver.height <= 2 * config.ball.radius:
             raise ConfigError(f"solver.width x solver.height = {solver.width:g} x {solver.height:g} m cannot hold the "
-                              f"hill (scene.hill_width={config.hill_width:g}) and the ball; use "
-                              "solver=shallow_water (conf/solver/shallow_water.yaml)")
+                              f"hill (scene.hill_width={config.hill_width:g}) and the ball (scene=shallow_water sets "
+                              "2.5 x 1.5 m)")
         return None
 
     # ------------------------------------------------------------------------------------------
