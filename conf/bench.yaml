@@ -19,6 +19,7 @@ bench:
     - smoke_body          # two-way coupled ball and cross: trajectory error, env-steps/s, adaptive-grid estimate
     - liquid              # dam break run time against error per level-set scheme, liquid+ball/cross env-steps/s, volume books
     - scenes              # env-steps/s of each scene's vector env; full mode: random vs scripted over scene_episodes seeded episodes
+                          # (also: shallow_water, by name: bench.cases=[shallow_water], docs/shallow_water.md)
   warmup_steps: 20        # steps before timing starts (numba compilation happens here)
   windows: 5              # timing windows per measurement; the median is reported
   window_steps: 50        # solver steps per timing window

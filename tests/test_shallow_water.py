@@ -13,8 +13,11 @@ Validation cases (the project's validation suite, shallow water):
 
 from __future__ import annotations
 
+import subprocess
+
 import numpy as np
 import pytest
+from conftest import installed_executable
 
 from fluidrl.solver.shallow import ShallowGeometry, ShallowNumerics, ShallowWaterSolver
 
@@ -237,4 +240,6 @@ def test_rerun_frame(tmp_path, scene2):
         log.set_step(i, i * sc.dt)
         log_scene_frame(log, sc, res, 0)
     path = log.close()
-    assert path.stat().st_size > 10_000
+    verify = subprocess.run([installed_executable("rerun"), "rrd", "verify", str(path)], check=False,
+                            capture_output=True, text=True, timeout=120)
+    assert verify.returncode == 0 and "1 file verified" in (verify.stdout + verify.stderr), verify.stdout + verify.stderr

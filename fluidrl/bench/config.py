@@ -16,6 +16,9 @@ from fluidrl.solver.spec import BodySpec
 BENCH_MODES = ("quick", "full")
 BENCH_CASES = ("taylor_green", "cavity_re100", "cavity_re400", "smoke_jet", "smoke_body", "liquid", "scenes",
                "shallow_water")
+DEFAULT_CASES = BENCH_CASES[:-1]
+"""What ``fluidrl bench`` runs by default; shallow_water (minutes on one core at 160 x 96) is asked
+for by name: ``fluidrl bench bench.cases=[shallow_water]``."""
 SCENES = ("balance_smoke_ball", "balance_smoke_cross", "balance_liquid_ball", "balance_liquid_cross", "ballgame_winwin",
           "ballgame_zerosum", "music")
 
@@ -26,7 +29,7 @@ class BenchConfig:
 
     mode: str = "quick"
     """quick: small grids and short runs, under 2 minutes; full: the refinement study, under 30 minutes."""
-    cases: list[str] = field(default_factory=lambda: list(BENCH_CASES))
+    cases: list[str] = field(default_factory=lambda: list(DEFAULT_CASES))
     """Cases to run, in order; each one of BENCH_CASES."""
     warmup_steps: int = 20
     """Steps run before timing starts (numba compilation and caches happen here, not in the windows)."""

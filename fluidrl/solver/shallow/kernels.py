@@ -33,7 +33,7 @@ from numba import njit, prange
 SQRT2 = math.sqrt(2.0)
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always", cache=True, error_model="numpy")
 def _minmod_slope(qm, q0, qp, theta):
     """Generalised minmod slope (times the cell width) of three neighbouring averages."""
     a = theta * (q0 - qm)
@@ -46,7 +46,7 @@ def _minmod_slope(qm, q0, qp, theta):
     return 0.0
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always", cache=True, error_model="numpy")
 def _surface_faces(wm, w0, wp, b_lo, b_hi, theta):
     """(w at the low face, w at the high face) of one cell, with KP07's positivity correction:
     where the reconstructed surface dips below the bed at a face, the slope is changed so that it
@@ -63,14 +63,14 @@ def _surface_faces(wm, w0, wp, b_lo, b_hi, theta):
     return lo, hi
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always", cache=True, error_model="numpy")
 def _desingularised_velocity(h, hu, kappa):
     """u = sqrt(2) h (hu) / sqrt(h^4 + max(h^4, kappa^4)) (KP07 Eq. 2.17)."""
     h4 = h * h * h * h
     return SQRT2 * h * hu / math.sqrt(h4 + max(h4, kappa * kappa * kappa * kappa))
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always", cache=True, error_model="numpy")
 def _central_upwind(hl, hul, hvl, hr, hur, hvr, g, kappa):
     """Central-upwind flux (mass, normal momentum, tangential momentum) across one face from the
     left/right reconstructed depths and discharges (normal, tangential); also the largest one-
@@ -98,7 +98,7 @@ def _central_upwind(hl, hul, hvl, hr, hur, hvr, g, kappa):
     return f0, f1, f2, max(ap, -am)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fill_ghosts(qb, b_cell, source_region, depth, nx, ny, g_acc, kappa):
     """Reflecting walls (w and the tangential discharge mirrored, the normal one negated); on the
     left wall's source rows the ghost cells hold the imposed depth d and the velocity that keeps
@@ -141,7 +141,7 @@ def _fill_ghosts(qb, b_cell, source_region, depth, nx, ny, g_acc, kappa):
             qb[2, gt, j] = -qb[2, mt, j]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fluxes(qb, fx, fy, b_face_x, b_face_y, nx, ny, theta, g, kappa):
     """Central-upwind fluxes at every x- and y-face of one simulation; returns the largest wave
     speeds (a_x, a_y), m/s."""
@@ -184,7 +184,7 @@ def _fluxes(qb, fx, fy, b_face_x, b_face_y, nx, ny, theta, g, kappa):
     return ax, ay
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _update(src, base, dst, fx, fy, b_cell, b_face_x, b_face_y, nx, ny, dt, alpha, dx, dy, g, kappa):
     """dst = alpha base + (1 - alpha) (src + dt L(src)) on the interior, L the flux divergence
     plus the well-balanced bed-slope source -g h_bar (dB/dx, dB/dy) (h_bar = w - B_c, the cell
@@ -217,7 +217,7 @@ def _update(src, base, dst, fx, fy, b_cell, b_face_x, b_face_y, nx, ny, dt, alph
     return added
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def advance_kp07(q, q1, flux_x, flux_y, b_cell, b_face_x, b_face_y, source_region, source_depth, numerics,
                  t_end, max_substeps, substeps, depth_added):
     """Advance every simulation by t_end seconds in CFL-bounded SSP-RK2 (Heun) sub-steps.
@@ -263,7 +263,7 @@ def advance_kp07(q, q1, flux_x, flux_y, b_cell, b_face_x, b_face_y, source_regio
         depth_added[b] = added
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def sample_surface(q, b_cell, points, dx, dy, kappa, out):
     """Bilinear samples of (h, w, u, v, dw/dx, dw/dy) at points (B, 3) (x, y in m; the third
     column unused) of each member: out (B, 6). Velocities desingularised; slopes of w by central
