@@ -88,7 +88,9 @@ def test_primary_config_builds_typed_objects(name: str) -> None:
 
 @pytest.mark.parametrize(("name", "group", "option"), _cases())
 def test_group_option_builds_typed_objects(name: str, group: str, option: str) -> None:
-    PRIMARY_CONFIGS[name](_compose(name, [f"{group}={option}"]))
+    # a recipe is its scene's (conf/train.yaml: recipe=${scene}): composed with that scene
+    scene = [f"scene={option}"] if group == "recipe" else []
+    PRIMARY_CONFIGS[name](_compose(name, [*scene, f"{group}={option}"]))
 
 
 def _yaml_keys_and_values(path: str) -> dict:
