@@ -93,12 +93,12 @@ def case_shallow_water(bench, cfgs, full: bool) -> dict:
     out["ball_effect"] = {"displaced_volume_m3": v_sub, "footprint_depression_m": v_sub / (np.pi * ball.radius**2),
                           "depression_over_initial_depth": v_sub / (np.pi * ball.radius**2) / scene.initial_depth,
                           "max_ball_over_water_momentum": float(max(ratio))}
-    # 4. scripted against random over seeded episodes: both on the training grid (half the paper's:
-    #    a random episode rarely crosses, so it runs all N steps), the scripted one on the paper's too
+    # 4. scripted against random over seeded episodes, on the training grid (half the paper's): the
+    #    batch runs until its last member ends, so one episode that never crosses costs all N steps
+    #    for the batch (20 episodes on the paper grid went past 30 minutes on one loaded core)
     episodes = bench.scene_episodes if full else 4
     half = (solver.nx // 2, solver.ny // 2)
-    grids = [((solver.nx, solver.ny), ("scripted",)), (half, ("scripted", "random"))] if full else [
-        (half, ("scripted", "random"))]
+    grids = [(half, ("scripted", "random"))]
     out["evaluation"] = {}
     for (nx, ny), names in grids:
         g = _regrid(cfgs, nx, ny)
