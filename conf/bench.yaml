@@ -20,6 +20,7 @@ bench:
     - liquid              # dam break run time against error per level-set scheme, liquid+ball/cross env-steps/s, volume books
     - scenes              # env-steps/s of each scene's vector env; full mode: random vs scripted over scene_episodes seeded episodes
     - train               # one training iteration's wall time by phase (simulation, policy, autoencoder, TRPO, logging) per network
+                          # (also: shallow_water, by name: bench.cases=[shallow_water], docs/shallow_water.md)
   warmup_steps: 20        # steps before timing starts (numba compilation happens here)
   windows: 5              # timing windows per measurement; the median is reported
   window_steps: 50        # solver steps per timing window
