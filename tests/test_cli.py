@@ -119,7 +119,8 @@ def test_ctrl_c_during_play_says_so_and_keeps_a_partial_recording(tmp_path: Path
     assert result.returncode == 130, result.stderr
     lines = result.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("fluidrl: interrupted; play stopped at step"), result.stderr
-    assert _files(run_dir) == [".fluidrl.lock", "play.log", "play.partial.json", "play.partial.rrd"]
+    assert _files(run_dir) == [".fluidrl.lock", "play.log", "play.partial.json", "play.partial.rrd", "result.json"]
+    assert json.loads((run_dir / "result.json").read_text())["status"] == "interrupted"
     partial = json.loads((run_dir / "play.partial.json").read_text())
     assert partial["interrupted"] and partial["episodes_finished"] == len(partial["episodes"]) == 0
 
@@ -135,7 +136,7 @@ def test_a_killed_play_leaves_a_temporary_that_the_next_run_keeps_as_partial(tmp
     again = run(*TINY_PLAY[:-1], "scene.steps=20", f"hydra.run.dir={run_dir}", cwd=tmp_path)
     assert again.returncode == 0, again.stderr
     assert "a stopped run's play.rrd.tmp -> play.partial.rrd" in again.stdout
-    assert _files(run_dir) == [".fluidrl.lock", "play.json", "play.log", "play.partial.rrd", "play.rrd"]
+    assert _files(run_dir) == [".fluidrl.lock", "play.json", "play.log", "play.partial.rrd", "play.rrd", "result.json"]
 
 
 @pytest.mark.slow
