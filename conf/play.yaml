@@ -9,7 +9,8 @@ defaults:
   - _self_
   - override hydra/output: fluidrl
 
-controller: scripted   # random | scripted | idle | <run dir> (a trained policy)
+controller: scripted   # random | scripted | idle | <run dir> (a trained policy) | <run dir>/policies/policy_<k>.pt
+opponent: ""           # a ball game's right player: empty = the same as controller, else any controller value (head to head)
 episodes: 4            # seeded episodes, stepped together in one batch
 seed: 0                # episode k starts from seed + k
 record: true           # Rerun recording of episode 0 (play.rrd)

@@ -1,7 +1,7 @@
 # fluidrl train: Algorithm 1 on a scene. The top-level keys besides the groups equal the fields of
 # fluidrl.rl.config.TrainConfig: `fluidrl train scene=balance_smoke_cross policy=mlp seed=1`.
 # With no overrides: balance (smoke, ball) with the field policy on a budget that ends within
-# ~15 minutes on 2 cores.
+# ~15-35 minutes on 2 cores (docs/training.md).
 defaults:
   - solver: default
   - reward: balance
@@ -18,7 +18,7 @@ solver:
                             # (mean distance 0.18 m, 8/8 episodes); solver.nx=160 solver.ny=96 trains on Table 2's grid
 
 algo:
-  iterations: 90            # ~7-8 s an iteration of 16 x 500 samples on 2 cores at 80 x 48: ~13.5 min from a fresh clone (docs/training.md)
+  iterations: 90            # 16 x 500 samples an iteration at 80 x 48: 7-8 s on 2 cores when measured first, 18-20 s on the same machine on 2026-12-18 (~30 min; docs/training.md)
 
 seed: 0                     # networks, action noise and training episodes
 eval_every: 10              # evaluate every k iterations (and after the last)

@@ -45,7 +45,7 @@ from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBase
 from fluidrl.bench.config import BenchConfig
 from fluidrl.play import CONTROLLERS, PlayConfig
 from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
-from fluidrl.scenes import SCENE_KINDS, scene_classes
+from fluidrl.scenes import SCENE_KINDS, TWO_PLAYER_KINDS, scene_classes
 from fluidrl.scenes.env import ACTION_SPACE
 from fluidrl.scenes.rewards import REWARDS
 from fluidrl.solver.config import ConfigError, SolverConfig, check_finite, check_stability
@@ -461,10 +461,11 @@ def play_job(cfg: DictConfig):
     play = _to_typed(PlayConfig, {k: cfg[k] for k in _PLAY_KEYS}, "")
     play.validate()
     run_config(cfg)
-    if play.controller not in CONTROLLERS:
-        from fluidrl.train import check_controller
+    from fluidrl.train import check_controller
 
-        check_controller(play.controller, scene, solver)
+    for key in ("controller", "opponent"):
+        if getattr(play, key) not in (*CONTROLLERS, ""):
+            check_controller(getattr(play, key), scene, solver, key)
     extra = {}
     if play.video and scene.kind == SHALLOW_KIND:
         raise ConfigError("video=true draws 2D frames; scene.kind=shallow_water is recorded in play.rrd only (video=false)")
@@ -492,7 +493,6 @@ def run_play(cfg: DictConfig, output_dir: str | Path) -> dict:
 
 
 _TRAIN_KEYS = tuple(f.name for f in dataclasses.fields(TrainConfig))
-TWO_PLAYER_KINDS = ("winwin", "zerosum")
 
 
 def train_job(cfg: DictConfig):
@@ -507,8 +507,12 @@ def train_job(cfg: DictConfig):
     algo = _to_typed(AlgoConfig, cfg.algo, "algo")
     algo.validate()
     if scene.kind in TWO_PLAYER_KINDS:
-        raise ConfigError(f"scene.kind={scene.kind}: training one network for both players of a ball game on mirrored "
-                          "observations is not built yet; train a balance scene or music")
+        # both players of T / 2 games are the T trajectories (fluidrl.scenes.env.SelfPlayVectorEnv)
+        if algo.trajectories % 2:
+            raise ConfigError(f"algo.trajectories: an even number for a ball game (both players of T / 2 games), "
+                              f"got {algo.trajectories}")
+        if train.ray_workers:
+            raise ConfigError(f"ray_workers: 0 for a ball game (self-play samples locally), got {train.ray_workers}")
     n_act = scene.sources if scene.kind == SHALLOW_KIND else ACTION_SPACE.shape[0]
     if policy.mean_init and len(policy.mean_init) != n_act:
         what = "source depths" if scene.kind == SHALLOW_KIND else "track, tilt, on/off"

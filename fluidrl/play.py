@@ -8,7 +8,8 @@ The results appear when the run completes, each file atomically: ``play.json``, 
 ``play.partial.json`` (the episodes that had ended, ``"interrupted": true``) instead, so an
 unfinished run never takes a finished run's names.
 
-Every player of a ball game is driven by the same controller, each in its own (mirrored) frame.
+Every player of a ball game is driven by the same controller, each in its own (mirrored) frame,
+unless ``opponent`` names another one for the right player (a head-to-head game).
 """
 
 from __future__ import annotations
@@ -30,7 +31,10 @@ CONTROLLERS = ("random", "scripted", "idle")
 class PlayConfig:
     controller: str = "scripted"
     """random | scripted | idle | a ``fluidrl train`` run directory (its ``policy.pt``; the scene
-    and grid must be the run's)."""
+    and grid must be the run's) or one of its policy files (``policies/policy_<k>.pt``)."""
+    opponent: str = ""
+    """A ball game's right player: empty for the same controller as the left one, else any value
+    ``controller`` takes (a head-to-head game: ``controller=<run> opponent=scripted``)."""
     episodes: int = 4
     seed: int = 0
     record: bool = True
@@ -40,11 +44,15 @@ class PlayConfig:
     realtime: bool = False
 
     def validate(self) -> None:
-        if self.controller not in CONTROLLERS:
-            path = Path(self.controller)
-            if not (path / "policy.pt").is_file():
-                raise ConfigError(f"controller must be one of {CONTROLLERS} or a run directory with a trained "
-                                  f"policy.pt (fluidrl train writes one), got {self.controller!r}")
+        for key in ("controller", "opponent"):
+            name = getattr(self, key)
+            if name in CONTROLLERS or (key == "opponent" and not name):
+                continue
+            path = Path(name)
+            if not ((path / "policy.pt").is_file() or (path.suffix == ".pt" and path.is_file())):
+                raise ConfigError(f"{key} must be one of {CONTROLLERS}, a run directory with a trained policy.pt "
+                                  f"(fluidrl train writes one) or a policy file{' or empty' if key == 'opponent' else ''}, "
+                                  f"got {name!r}")
         _check(1 <= self.episodes <= 256, "episodes", "in [1, 256]", self.episodes)
         _check(self.seed >= 0, "seed", ">= 0 (episode k starts from seed + k)", self.seed)
         _check(self.record_every >= 1, "record_every", ">= 1", self.record_every)
@@ -95,11 +103,14 @@ def run(play: PlayConfig, scene, reward, solver, output_dir: Path) -> dict:
     console = Console()
     output_dir.mkdir(parents=True, exist_ok=True)
     sc = build_scene(scene, reward, solver, batch=play.episodes)
-    if play.controller not in CONTROLLERS:
+    if play.controller not in CONTROLLERS or play.opponent not in (*CONTROLLERS, ""):
         from fluidrl.runtime import ThreadPolicy, set_threads
 
         set_threads(ThreadPolicy(solver.threads, solver.threads))   # the network's pool as the solver's
     controller = make_controller(play.controller, sc, play.seed)
+    controllers = [controller] * sc.n_agents
+    if sc.n_agents == 2 and play.opponent:
+        controllers[1] = make_controller(play.opponent, sc, play.seed + 1)
     log = RerunLogger(output_dir / "play.rrd", recording_id=f"play-{scene.name}") if play.record else None
     frames: list[np.ndarray] = []
     video_every = max(1, round(1.0 / (solver.dt * play.video_fps)))
@@ -124,7 +135,7 @@ def run(play: PlayConfig, scene, reward, solver, output_dir: Path) -> dict:
     ended0 = [False]
     finished: dict[int, dict] = {}
     try:
-        result = evaluate(sc, [controller] * sc.n_agents, seed=play.seed, on_step=on_step,
+        result = evaluate(sc, controllers, seed=play.seed, on_step=on_step,
                           on_episode=finished.__setitem__)
     except BaseException as exc:
         kept = _keep_partial(output_dir, play, scene, log, finished, int(sc.step_index.max()), exc)

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import gc
 import json
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 from fluidrl.log.files import Interrupted, write_json_atomic
@@ -25,7 +25,7 @@ from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
 from fluidrl.runtime import ThreadPolicy, set_threads
 from fluidrl.solver.config import ConfigError
 
-TASK_METRIC = {"balance": "distance", "music": "hit_rate", "winwin": "crossings", "zerosum": "steps",
+TASK_METRIC = {"balance": "distance", "music": "hit_share", "winwin": "crossings", "zerosum": "steps",
                "shallow_water": "success"}
 """The metric the progress bar and the curve show, per scene kind."""
 
@@ -44,9 +44,11 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     from fluidrl.log.rerun_log import RerunLogger
     from fluidrl.rl.curves import plot_learning_curve
     from fluidrl.rl.trainer import Trainer
-    from fluidrl.scenes import build_scene
-    from fluidrl.scenes.env import FluidVectorEnv
+    from fluidrl.scenes import TWO_PLAYER_KINDS, build_scene
+    from fluidrl.rl.checkpoint import save_atomic
+    from fluidrl.scenes.env import FluidVectorEnv, SelfPlayVectorEnv
     from fluidrl.scenes.evaluate import evaluate
+    from fluidrl.scenes.scripted import scripted_controller
     from fluidrl.scenes.record import log_scene_frame
 
     threads = set_threads(ThreadPolicy(solver.threads, train.torch_threads))
@@ -55,15 +57,18 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     if not train.resume and not overwrite and (out / "trainer.pt").exists():
         raise ConfigError(f"{out} already holds a training run; give resume={out} to continue it, another directory, "
                           "or overwrite=true to replace it")
-    env = FluidVectorEnv(build_scene(scene, reward, solver, batch=algo.trajectories))
+    two_player = scene.kind in TWO_PLAYER_KINDS
+    # a ball game's T trajectories are both players of T / 2 games (one network, mirrored rows)
+    env = (SelfPlayVectorEnv(build_scene(scene, reward, solver, batch=algo.trajectories // 2)) if two_player
+           else FluidVectorEnv(build_scene(scene, reward, solver, batch=algo.trajectories)))
     horizon = algo.horizon or scene.steps
     metric = TASK_METRIC.get(scene.kind, "return")
-    eval_scene = None
+    eval_scenes: dict[str, object] = {}
+    # music trains on the one sheet of common random numbers and is scored on fresh sheets
+    fresh = replace(scene, fixed_sheet=False) if getattr(scene, "fixed_sheet", False) else scene
 
-    def evaluator(act, iteration: int) -> dict:
-        nonlocal eval_scene
-        if eval_scene is None:
-            eval_scene = build_scene(scene, eval_reward or reward, solver, batch=train.eval_episodes)
+    def recorded_evaluation(sc_eval, controllers, iteration: int):
+        """The protocol's episodes, episode 0 recorded to episodes/eval_<k>.rrd."""
         rec = RerunLogger(out / "episodes" / f"eval_{iteration:05d}.rrd", recording_id=f"{scene.name}-eval-{iteration}")
         ended = [False]
 
@@ -75,8 +80,30 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
             ended[0] = ended[0] or bool(res.terminated[0] or res.truncated[0])
 
         with rec:   # an interrupted evaluation keeps eval_<k>.partial.rrd
-            result = evaluate(eval_scene, [lambda obs, sc, agent: act(obs)], seed=train.eval_seed, on_step=on_step)
-        return result.summary
+            return evaluate(sc_eval, controllers, seed=train.eval_seed, on_step=on_step)
+
+    def evaluator(act, iteration: int) -> dict:
+        if not eval_scenes:
+            eval_scenes[""] = build_scene(fresh, eval_reward or reward, solver, batch=train.eval_episodes)
+            if fresh is not scene:
+                eval_scenes["sheet_"] = build_scene(scene, eval_reward or reward, solver, batch=train.eval_episodes)
+            if two_player:
+                eval_scenes["h2h_"] = build_scene(scene, eval_reward or reward, solver, batch=train.eval_episodes)
+        if two_player:   # earlier policies, for head-to-head games against them (fluidrl play opponent=...)
+            trainer_policy_copy(out / "policies" / f"policy_{iteration:05d}.pt")
+
+        def learned(obs, sc, agent):
+            return act(obs)
+
+        summary: dict = {}
+        for prefix, sc_eval in eval_scenes.items():
+            # self-play in a ball game (both players the learned policy); h2h_: the learned left
+            # player against the scripted right one; sheet_: music on its training sheet
+            controllers = [learned, scripted_controller(sc_eval)] if prefix == "h2h_" else [learned] * sc_eval.n_agents
+            result = (recorded_evaluation(sc_eval, controllers, iteration) if not prefix
+                      else evaluate(sc_eval, controllers, seed=train.eval_seed))
+            summary.update({prefix + k: v for k, v in result.summary.items()})
+        return summary
 
     start = _next_iteration(out) if train.resume else 0
     field_writer = None
@@ -100,6 +127,9 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     trainer = Trainer(env, policy, algo, train, out, horizon, evaluate=evaluator,
                       meta={**run_meta(scene, solver), "seed": train.seed}, logger=logger, field_writer=field_writer,
                       sample=sample)
+
+    def trainer_policy_copy(path: Path) -> None:
+        save_atomic({"meta": trainer.meta, "state_dict": trainer.policy.state_dict()}, path)
     if train.resume:
         trainer.restore(out)
     elif train.pretrain:
@@ -190,18 +220,19 @@ def _next_iteration(out: Path) -> int:
     return int(load(out / "trainer.pt", "resume")["iteration"])
 
 
-def check_controller(run_dir: str, scene, solver) -> None:
+def check_controller(run_dir: str, scene, solver, key: str = "controller") -> None:
     """Refuse, in one line, a run directory whose policy was trained on another scene or grid."""
     from fluidrl.rl.checkpoint import load
+    from fluidrl.rl.trainer import policy_file
 
-    data = load(Path(run_dir) / "policy.pt", "controller")
+    data = load(policy_file(run_dir), key)
     meta = data["meta"]
     want = run_meta(scene, solver)
-    for key, value in want.items():
-        if meta.get(key) != value:
-            saved = meta.get(key)
-            hint = f"solver.nx={saved[0]} solver.ny={saved[1]}" if key == "grid" and saved else f"{key}={saved}"
-            raise ConfigError(f"controller: {run_dir} was trained with {key}={saved!r}, this config gives {value!r} "
+    for entry, value in want.items():
+        if meta.get(entry) != value:
+            saved = meta.get(entry)
+            hint = f"solver.nx={saved[0]} solver.ny={saved[1]}" if entry == "grid" and saved else f"{entry}={saved}"
+            raise ConfigError(f"{key}: {run_dir} was trained with {entry}={saved!r}, this config gives {value!r} "
                               f"(add {hint})")
     # build the network and load its weights now, so a file that is not a policy is refused here
     from fluidrl.rl.trainer import load_policy
@@ -212,4 +243,4 @@ def check_controller(run_dir: str, scene, solver) -> None:
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         if isinstance(exc, KeyError):
             first = f"no entry {exc}"
-        raise ConfigError(f"controller: {run_dir}/policy.pt is not a fluidrl policy ({first[:160]})") from None
+        raise ConfigError(f"{key}: {policy_file(run_dir)} is not a fluidrl policy ({first[:160]})") from None

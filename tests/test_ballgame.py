@@ -15,6 +15,8 @@ from fluidrl.scenes.evaluate import evaluate
 from fluidrl.scenes.scripted import scripted_controller
 
 GAMES = ["ballgame_winwin", "ballgame_zerosum"]
+"""The paper's games: water jets (Section 5.2)."""
+SMOKE = ["ballgame_winwin_smoke", "ballgame_zerosum_smoke"]
 FAST = ["solver.threads=1", "scene.steps=60"]
 
 
@@ -89,7 +91,7 @@ def test_zerosum_loser_rules(target, x, loser) -> None:
     assert terms["outcome"].sum() == 0.0
 
 
-@pytest.mark.parametrize("game", GAMES)
+@pytest.mark.parametrize("game", GAMES + SMOKE)
 def test_right_player_sees_the_mirrored_scene(game: str) -> None:
     sc, mirrored = _scene(game), _scene(game)
     rng = np.random.default_rng(0)
@@ -154,11 +156,12 @@ def _eval(game: str, who: str, batch: int = 8) -> dict:
     return evaluate(sc, ctl, seed=0).summary
 
 
-# The bars are about half of what the scripted pair measured over seeds 0..7 (smoke, 11 m/s jets);
-# seeds 0..19: win-win scripted steps 487 [469, 506], fell 0.10, random steps 85.5, fell 1.0;
-# zero-sum scripted rally 140 [109, 170], random 97.5 [89, 106].
+# The bars are about half of what the scripted pair measured over seeds 0..7 in the smoke variant
+# (11 m/s jets), where the scripted laws were tuned; seeds 0..19: win-win scripted steps 487
+# [469, 506], fell 0.10, random steps 85.5, fell 1.0; zero-sum scripted rally 140 [109, 170],
+# random 97.5 [89, 106]. The water games' baselines are measured in docs/games.md.
 def test_winwin_scripted_keeps_the_ball_up_longer_than_random() -> None:
-    scripted, rand = _eval("ballgame_winwin", "scripted"), _eval("ballgame_winwin", "random")
+    scripted, rand = _eval("ballgame_winwin_smoke", "scripted"), _eval("ballgame_winwin_smoke", "random")
     assert scripted["fell"][0] <= 0.5            # measured 0.0 (random: 1.0)
     assert scripted["steps"][0] >= 250.0         # measured 500 (random: 79.6)
     assert scripted["steps"][0] > 2 * rand["steps"][0]
@@ -167,10 +170,62 @@ def test_winwin_scripted_keeps_the_ball_up_longer_than_random() -> None:
 @pytest.mark.xfail(reason="the scripted win-win pair keeps the ball up but does not yet lob it over the board "
                           "(measured 0 crossings over seeds 0..19)", strict=True)
 def test_winwin_scripted_crosses_the_board() -> None:
-    assert _eval("ballgame_winwin", "scripted")["crossings"][0] >= 2.0
+    assert _eval("ballgame_winwin_smoke", "scripted")["crossings"][0] >= 2.0
 
 
 def test_zerosum_scripted_rallies_last_longer_than_random() -> None:
-    scripted, rand = _eval("ballgame_zerosum", "scripted"), _eval("ballgame_zerosum", "random")
+    scripted, rand = _eval("ballgame_zerosum_smoke", "scripted"), _eval("ballgame_zerosum_smoke", "random")
     assert scripted["rally"][0] >= 70.0          # measured 141 [84, 198] (random: 97.1 [79, 116])
     assert scripted["rally"][0] > rand["rally"][0]
+
+
+# ----------------------------------------------------------------------------------------------
+# self-play: both players as rows of one vector env
+# ----------------------------------------------------------------------------------------------
+COARSE = ["solver.threads=1", "solver.nx=80", "solver.ny=48", "scene.steps=25"]
+
+
+@pytest.mark.parametrize("game", GAMES)
+def test_self_play_rows_are_both_players_in_their_own_frames(game: str) -> None:
+    """Rows b and B + b of the self-play view are the left and right players of game b: the
+    observations are each player's own (the right one mirrored), the actions each player's own
+    frame, the rewards and episode returns each player's; both rows end together, with the same
+    metrics but their own return. The reference steps the same games with the right player's
+    actions handed to the single-agent view as its opponent."""
+    from fluidrl.scenes.env import FluidVectorEnv, SelfPlayVectorEnv
+
+    B = 2
+    env = SelfPlayVectorEnv(make_scene(game, COARSE, batch=B))
+    ref_scene = make_scene(game, COARSE, batch=B)
+    right = {}
+    ref = FluidVectorEnv(ref_scene, opponent=lambda obs, sc, agent: right["a"])
+    assert env.num_envs == 2 * B and env.single_action_space.shape == (3,)
+    obs, _ = env.reset(seed=[11, 12, 99, 98])
+    ref_obs, _ = ref.reset(seed=[11, 12])
+    np.testing.assert_array_equal(obs["features"][:B], ref_obs["features"])
+    np.testing.assert_array_equal(obs["features"][B:], ref_scene.observe(1)["features"])
+    np.testing.assert_array_equal(obs["field"][B:], ref_scene.observe(1)["field"])
+    rng = np.random.default_rng(4)
+    finals = 0
+    for _ in range(40):
+        a = rng.uniform(-1.0, 1.0, (2 * B, 3))
+        right["a"] = a[B:]
+        obs, r, term, trunc, infos = env.step(a)
+        ref_obs, ref_r, ref_term, ref_trunc, ref_infos = ref.step(a[:B])
+        np.testing.assert_array_equal(obs["features"][:B], ref_obs["features"])
+        np.testing.assert_array_equal(r[:B], ref_r)
+        np.testing.assert_array_equal(term, np.tile(ref_term, 2))
+        np.testing.assert_array_equal(trunc, np.tile(ref_trunc, 2))
+        np.testing.assert_allclose(r[B:], sum(v[:, 1] for v in ref_scene.last_terms.values()))
+        if "final_info" in infos:
+            rows = np.flatnonzero(infos["_final_info"])
+            games = set(rows % B)
+            assert set(rows) == {g + k * B for g in games for k in (0, 1)}      # both players' rows end
+            em = infos["final_info"]["episode_metrics"]
+            for b in games:
+                left, rgt = int(b), int(b) + B
+                assert em["steps"][left] == em["steps"][rgt]
+                ref_em = ref_infos["final_info"]["episode_metrics"]
+                np.testing.assert_allclose(em["return"][left], ref_em["return"][b] * 2 - em["return"][rgt])
+                finals += 1
+    assert finals >= B          # every game ended at least once (25-step episodes)

@@ -49,21 +49,9 @@ def _groups_used(name: str) -> list[str]:
     return [g for g in _compose(name).hydra.runtime.choices if not g.startswith("hydra/")]
 
 
-REFUSED_BY_DESIGN = {("train", "scene", "ballgame_winwin"), ("train", "scene", "ballgame_zerosum")}
-"""Options a primary config refuses in one line: training a ball game needs one network for both
-players, which the trainer does not have yet."""
-
-
 def _cases() -> list[tuple[str, str, str]]:
     return [(name, group, option) for name in PRIMARY_CONFIGS for group in _groups_used(name)
-            if group not in SCENE_SET_GROUPS.get(name, ()) for option in _group_options(group)
-            if (name, group, option) not in REFUSED_BY_DESIGN]
-
-
-@pytest.mark.parametrize(("name", "group", "option"), sorted(REFUSED_BY_DESIGN))
-def test_refused_options_say_why_in_one_line(name: str, group: str, option: str) -> None:
-    with pytest.raises(ConfigError, match="not built yet"):
-        PRIMARY_CONFIGS[name](_compose(name, [f"{group}={option}"]))
+            if group not in SCENE_SET_GROUPS.get(name, ()) for option in _group_options(group)]
 
 
 def test_primary_configs_are_the_yaml_files_at_the_top_of_conf() -> None:

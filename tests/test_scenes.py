@@ -271,7 +271,8 @@ SCRIPTED_BAR = {
 }
 
 
-@pytest.mark.parametrize("name", sorted(SCRIPTED_BAR))
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n == "balance_liquid_cross" else n
+                                  for n in sorted(SCRIPTED_BAR)])   # the chaotic liquid cross: 2-3 min, a bar of 3/20
 def test_scripted_balance_keeps_the_body_at_the_target(name: str) -> None:
     from fluidrl.scenes.env import random_controller
     from fluidrl.scenes.evaluate import evaluate

@@ -278,6 +278,7 @@ def test_seeded_runs_are_identical():
     np.testing.assert_array_equal(runs[0], runs[1])
 
 
+@pytest.mark.slow   # compiles the float32 variant of every kernel (~2 min cold), an opt-in precision
 def test_float32_fields_run_and_project():
     """The float32 option: same scene, fields in float32 (CG vectors stay float64)."""
     flow = FlowSpec(top=Boundary(kind="open"), jets=[JetSpec()], density=True)

@@ -150,7 +150,7 @@ def test_cli_trains_resumes_and_plays(cli_run: Path, tmp_path: Path) -> None:
     (["play", "controller={run}"], "solver.nx=40"),                              # the run's grid, not the default
     (["train", *CLI_TINY, "policy.features=8", "resume={run}"], "policy"),     # another network
     (["train", "hydra.run.dir={run}"], "already holds a training run"),
-    (["train", "scene=ballgame_winwin"], "scene.kind=winwin"),
+    (["train", "scene=ballgame_winwin", "algo.trajectories=5"], "algo.trajectories"),   # both players of T / 2 games
     (["train", "algo.delta=0.5"], "algo.delta"),
     (["train", "policy=paper", "scene.observation=low_dim"], "scene.observation=field"),
     (["train", "policy.mean_init=[0.5]"], "policy.mean_init"),                  # one value for three outputs
@@ -191,3 +191,25 @@ def test_autoencoder_window_keeps_earlier_iterations_and_resumes(tmp_path: Path)
     resumed.restore(tmp_path / "part")
     resumed.run()
     _same_state(resumed.policy.state_dict(), whole.policy.state_dict())
+
+
+def test_ball_game_trains_one_network_for_both_players_and_plays_head_to_head(tmp_path: Path) -> None:
+    """``fluidrl train`` on a ball game: T = 4 trajectories are both players of 2 games; the
+    evaluation reports self-play and the head-to-head game against the scripted player, and keeps
+    the evaluated policies, which ``fluidrl play`` then pits against each other."""
+    run = tmp_path / "zs"
+    r = _fluidrl("train", "scene=ballgame_zerosum", *CLI_TINY[:2], "scene.steps=12", "algo.trajectories=4",
+                 "algo.ae_steps=2", "algo.iterations=2", "eval_episodes=2", "eval_every=1", "progress=false",
+                 f"hydra.run.dir={run}", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    rows = (run / "metrics.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    assert {"eval/won", "eval/h2h_won", "eval/h2h_lost", "eval/h2h_draw", "eval/rally"} <= set(header)
+    samples = [float(line.split(",")[header.index("samples")]) for line in rows[1:]]
+    assert samples == [4 * 12, 8 * 12]          # T x N an iteration: 2 games x 2 players x 12 steps
+    assert sorted(p.name for p in (run / "policies").iterdir()) == ["policy_00001.pt", "policy_00002.pt"]
+    r = _fluidrl("play", "scene=ballgame_zerosum", f"controller={run}", f"opponent={run}/policies/policy_00001.pt",
+                 *CLI_TINY[:2], "scene.steps=12", "episodes=2", "record=false", f"hydra.run.dir={tmp_path / 'p'}",
+                 cwd=tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "frames/s" in r.stdout

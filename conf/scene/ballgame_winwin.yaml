@@ -1,17 +1,18 @@
 # @package _global_
 # The cooperative ball game (paper Section 5.2, Eq. 6, Fig. 8a, Table 3). Keys equal the fields of
 # fluidrl.scenes.ballgame.WinWinConfig. Values marked "not in the paper" are ours, with the reason.
-# The fluid: smoke by default (see `fluid`); water with `scene.fluid=liquid solver=liquid`.
+# The fluid: water, as the paper plays it (Section 5.2); smoke is the variant scene=ballgame_winwin_smoke.
 defaults:
   - /winwin_scene_schema@scene
   - /body@scene.body: ball          # d_r / d_f = 1.5 (Table 2)
   - override /reward: winwin
+  - override /solver: liquid
   - _self_
 
 scene:
   kind: winwin
   name: ballgame_winwin
-  fluid: smoke                # not in the paper (its figures show water): smoke is twice as fast to step and the scripted players hold the ball longer in it (liquid: scene.fluid=liquid solver=liquid)
+  fluid: liquid               # Section 5.2: "The two water jets are located to the left and right of the wall"
   steps: 500                  # N (Table 2)
   board_height: 1.6666666666666667  # HB = W/3 (Table 3)
   board_thickness: 0.1        # m; not in the paper: about 3 cells, so the solver resolves the board
@@ -22,8 +23,7 @@ scene:
       start: 1.25
       tilt_max: 60.0          # beta_max, degrees (Table 2)
       radius: 0.12            # r_jet, m (Table 2)
-      speed: 11.0             # m/s; not in the paper: the slowest jet that holds the ball near 1.5 m (the balance scenes); 16-20 m/s lift it above the board but still do not lob it over
-                              # (measured: in smoke a tilted jet's column bends back to near vertical within ~1 m, and a ball kicked away from a column is pulled back by its inflow, so a lob fails; liquid at 15 m/s holds the ball near 2.1-2.3 m but the scripted law has not yet carried it over)
+      speed: 13.0             # m/s; not in the paper: the liquid balance scenes' value (an always-on liquid jet holds the ball at 1.8-1.95 m, above the win-win board; 11 m/s: 1.45 m)
       accel_max: 20.0         # m/s^2 at action 1; not in the paper: as the balance scene (crosses its half in ~0.7 s)
       tilt_accel_max: 1200.0  # degrees/s^2 at action 1; not in the paper: as the balance scene
     - side: bottom
@@ -31,7 +31,7 @@ scene:
       start: 3.75
       tilt_max: 60.0
       radius: 0.12
-      speed: 11.0
+      speed: 13.0
       accel_max: 20.0
       tilt_accel_max: 1200.0
   init_box: [0.8, 1.7, 2.0, 2.5]  # m; not in the paper: the ball is dropped at rest above the middle of one half, high enough for its jet to catch it
@@ -41,3 +41,7 @@ scene:
   drains:                     # liquid only; not in the paper: floor drains at the walls keep the tank from filling
     - {x0: 0.0, y0: 0.0, x1: 0.4, y1: 0.07, name: drain_left}
     - {x0: 4.6, y0: 0.0, x1: 5.0, y1: 0.07, name: drain_right}
+
+solver:
+  liquid:
+    extrapolation_layers: 10  # not in the paper: >= jet speed dt / dx + 1 = 13 * 0.02 * 32 + 1 = 9.3 (as the liquid balance scenes)

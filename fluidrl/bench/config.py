@@ -20,7 +20,7 @@ DEFAULT_CASES = BENCH_CASES[:-1]
 """What ``fluidrl bench`` runs by default; shallow_water (minutes on one core at 160 x 96) is asked
 for by name: ``fluidrl bench bench.cases=[shallow_water]``."""
 SCENES = ("balance_smoke_ball", "balance_smoke_cross", "balance_liquid_ball", "balance_liquid_cross", "ballgame_winwin",
-          "ballgame_zerosum", "music")
+          "ballgame_zerosum", "ballgame_winwin_smoke", "ballgame_zerosum_smoke", "music")
 
 
 @dataclass

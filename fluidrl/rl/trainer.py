@@ -49,10 +49,16 @@ def policy_meta(policy_cfg: PolicyConfig, obs_shapes: dict, extra: dict) -> dict
     return {"policy": asdict(policy_cfg), "obs_shapes": {k: list(v) for k, v in obs_shapes.items()}, **extra}
 
 
+def policy_file(path: str | Path) -> Path:
+    """A run directory's ``policy.pt``, or ``path`` itself where it is a policy file (``policies/policy_<k>.pt``)."""
+    path = Path(path)
+    return path if path.suffix == ".pt" and not path.is_dir() else path / "policy.pt"
+
+
 def load_policy(run_dir: Path, expected: dict | None = None) -> tuple[Policy, dict]:
-    """The trained policy of a run directory (``policy.pt``), as data; refused in one line if it
-    does not fit ``expected`` meta entries."""
-    data = load(Path(run_dir) / "policy.pt", "controller")
+    """The trained policy of a run directory (``policy.pt``) or of a policy file, as data; refused
+    in one line if it does not fit ``expected`` meta entries."""
+    data = load(policy_file(run_dir), "controller")
     meta = data["meta"]
     if expected:
         check_meta(meta, expected, "controller")

@@ -19,6 +19,9 @@ SCENE_KINDS = {
     "shallow_water": ("fluidrl.scenes.shallow_water", "ShallowWaterConfig", "ShallowWaterScene"),
 }
 
+TWO_PLAYER_KINDS = ("winwin", "zerosum")
+"""The ball games: two players, one network on mirrored observations (Section 5.2)."""
+
 SCENE_NAMES = {
     "balance_smoke_ball": "BalanceSmokeBall",
     "balance_smoke_cross": "BalanceSmokeCross",
@@ -26,6 +29,8 @@ SCENE_NAMES = {
     "balance_liquid_cross": "BalanceLiquidCross",
     "ballgame_winwin": "BallGameWinWin",
     "ballgame_zerosum": "BallGameZeroSum",
+    "ballgame_winwin_smoke": "BallGameWinWinSmoke",
+    "ballgame_zerosum_smoke": "BallGameZeroSumSmoke",
     "music": "MusicBallPlayer",
     "shallow_water": "ShallowWater",
 }

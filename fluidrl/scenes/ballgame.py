@@ -6,13 +6,15 @@ the scene mirrored about x = W / 2, ``TwoPlayerScene``).
   push the ball back and forth over a board of height W / 3. Both players are paid for each
   crossing of the board (``rewards.winwin_terms``) and both pay for each impact on the floor or
   the board; the ball touching the floor ends the episode (a fall). Metrics: ``crossings``
-  before the fall, ``fell`` (0/1), ``return``.
+  before the fall, ``fell`` (0/1), ``return`` (the players' mean; ``return_left`` and
+  ``return_right`` each player's).
 - :class:`ZeroSumScene` (competitive, Eq. 7): the jets move up and down the side walls, the
   board is 2 W / 5 high and the ceiling reflects the ball's vertical velocity exactly. A player
   loses the point when the ball touches the floor, its own side wall or the board on its own side
   (the side of the ball's centre, x < W / 2 or not); the episode ends at the lost point.
   Metrics: ``rally`` (steps until the point, the paper's Fig. 15), ``winner`` (0 left, 1 right,
-  -1 no point within N steps), ``won`` (the left player won, 0/1), ``crossings``.
+  -1 no point within N steps), ``won`` / ``lost`` / ``draw`` (the left player's result, 0/1),
+  ``crossings``.
 
 The scripted baselines (``scripted_action``) read the privileged state in the player's own
 frame, so the same law plays both sides: the laws are written for the left player and player 1
@@ -213,6 +215,7 @@ class BallGameScene(TwoPlayerScene):
 
     def episode_metrics(self, b: int) -> dict[str, float]:
         m = super().episode_metrics(b)
+        m["return_left"], m["return_right"] = (float(r) for r in self.episode_return[b])
         m["crossings"] = float(self.crossings[b])
         return m
 
@@ -311,6 +314,8 @@ class ZeroSumScene(BallGameScene):
         m["rally"] = m["steps"]
         m["winner"] = float(self.winner[b])
         m["won"] = float(self.winner[b] == 0)
+        m["lost"] = float(self.winner[b] == 1)
+        m["draw"] = float(self.winner[b] == -1)
         return m
 
     def scripted_action(self, agent: int = 0) -> np.ndarray:

@@ -355,8 +355,12 @@ class TwoPlayerScene(Scene):
 
     def observe(self, agent: int = 0) -> dict[str, np.ndarray]:
         obs = super().observe(0)
-        if agent == 0:
-            return obs
+        return obs if agent == 0 else self.mirrored(obs)
+
+    def mirrored(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Player 1's observation from player 0's (``observe(0)``, not modified): the field
+        flipped in x with u negated, the features in the mirrored frame."""
+        obs = dict(obs)
         st, jet = self.own_frame(1)
         obs["features"] = np.concatenate([_rigid_features(st), jet, self.task_features(1)], axis=1).astype(np.float32)
         if "field" in obs:

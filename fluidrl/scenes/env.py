@@ -221,3 +221,80 @@ class FluidVectorEnv(VectorEnv):
             for k in obs:
                 obs[k][ended] = fresh[k][ended]
         return obs, res.reward[:, 0].copy(), res.terminated.copy(), res.truncated.copy(), infos
+
+
+class SelfPlayVectorEnv(VectorEnv):
+    """Both players of B two-player scenes as 2B rows of one vector env (Section 5.2's one network
+    for both players): rows 0..B-1 are the left players, rows B..2B-1 the right players, each
+    observing and acting in its own frame (the right player's scene mirrored about x = W / 2), so
+    one batched policy call acts for both and both players' samples train the one network.
+
+    ``reset(seed=[s_0, .., s_{2B-1}])`` starts scene b from s_b (the seeds of the right players'
+    rows are not used: a game is one episode for both). Rewards, terms and episode metrics are the
+    row's player's (``return`` is that player's return); both rows of a scene end together.
+    Autoreset and the ``infos`` layout are those of :class:`FluidVectorEnv`.
+    """
+
+    metadata: ClassVar[dict] = {"render_modes": [], "autoreset_mode": AutoresetMode.SAME_STEP}
+
+    def __init__(self, scene: Scene):
+        if scene.n_agents != 2:
+            raise ValueError(f"SelfPlayVectorEnv needs a two-player scene, got {type(scene).__name__}")
+        self.scene = scene
+        self.games = scene.batch
+        self.num_envs = 2 * scene.batch
+        self.single_observation_space = observation_space(scene)
+        self.single_action_space = action_space(scene)
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
+
+    def _observe(self) -> dict[str, np.ndarray]:
+        left = self.scene.observe(0)
+        right = self.scene.mirrored(left)
+        return {k: np.concatenate([left[k], right[k]]) for k in left}
+
+    def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
+        B = self.games
+        if seed is None:
+            seeds = [int(s) for s in np.random.SeedSequence().generate_state(B)]
+        elif isinstance(seed, int):
+            seeds = [seed + k for k in range(B)]
+        else:
+            seeds = list(seed)[:B]
+        self.scene.reset(np.arange(B), seeds)
+        return self._observe(), {}
+
+    def _metrics(self, b: int, agent: int) -> dict[str, float]:
+        m = self.scene.episode_metrics(b)
+        m["return"] = float(self.scene.episode_return[b, agent])
+        return m
+
+    def step(self, actions):
+        sc, B = self.scene, self.games
+        a = check_action(actions, self.num_envs, sc.action_size)
+        res = sc.step(sc.joint_action([a[:B], a[B:]]))
+        rows = np.arange(self.num_envs)
+        game, agent = rows % B, rows // B
+        terminated, truncated = res.terminated[game], res.truncated[game]
+        obs = self._observe()
+        infos: dict[str, Any] = {}
+        for k, v in res.terms.items():
+            infos[f"reward_{k}"], infos[f"_reward_{k}"] = v[game, agent].copy(), np.ones(self.num_envs, dtype=bool)
+        for k, v in res.events.items():
+            hit = v[game] != 0
+            if hit.any():
+                infos[k], infos[f"_{k}"] = np.where(hit, v[game], 0.0), hit
+        done = res.terminated | res.truncated
+        if done.any():
+            ended = np.flatnonzero(done)
+            for r in np.flatnonzero(done[game]):
+                b, k = int(game[r]), int(agent[r])
+                info = {f"reward_{t}": float(v[b, k]) for t, v in res.terms.items()}
+                info.update({e: float(v[b]) for e, v in res.events.items() if v[b]})
+                info["episode_metrics"] = self._metrics(b, k)
+                infos = self._add_info(infos, {"final_obs": _take(obs, r), "final_info": info}, int(r))
+            sc.reset(ended)
+            fresh = self._observe()
+            for k in obs:
+                obs[k][done[game]] = fresh[k][done[game]]
+        return obs, res.reward[game, agent].copy(), terminated.copy(), truncated.copy(), infos
