@@ -54,9 +54,11 @@ def plot_learning_curve(history: list[dict[str, float]], path: Path, title: str,
     return _save(fig, path, title)
 
 
-def plot_seeds(csvs: list[Path], path: Path, title: str, metric: str = "distance", labels: list[str] | None = None) -> Path:
+def plot_seeds(csvs: list[Path], path: Path, title: str, metric: str = "distance", labels: list[str] | None = None,
+               rollout: bool = False) -> Path:
     """Evaluation curves of several runs (``metrics.csv`` each) in one PNG: return and task metric
-    with their 95 % intervals against samples."""
+    with their 95 % intervals against samples; ``rollout``: also the training episodes' means of
+    every iteration (``rollout/<key>``, no interval), as thin lines."""
     import csv
 
     import matplotlib
@@ -66,14 +68,19 @@ def plot_seeds(csvs: list[Path], path: Path, title: str, metric: str = "distance
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
     for k, f in enumerate(csvs):
-        rows = [r for r in csv.DictReader(open(f)) if r.get("eval/return")]
+        every = list(csv.DictReader(open(f)))
+        rows = [r for r in every if r.get("eval/return")]
         x = np.array([float(r["samples"]) for r in rows])
         for ax, key in zip(axes, ("return", metric), strict=True):
             m = np.array([float(r[f"eval/{key}"]) for r in rows])
             lo = np.array([float(r[f"eval/{key}_low"]) for r in rows])
             hi = np.array([float(r[f"eval/{key}_high"]) for r in rows])
-            ax.plot(x, m, "o-", ms=3, label=labels[k] if labels else Path(f).stem)
+            line, = ax.plot(x, m, "o-", ms=3, label=labels[k] if labels else Path(f).stem)
             ax.fill_between(x, lo, hi, alpha=0.2)
+            if rollout:
+                seen = [r for r in every if r.get(f"rollout/{key}")]
+                ax.plot([float(r["samples"]) for r in seen], [float(r[f"rollout/{key}"]) for r in seen], "-", lw=0.7,
+                        alpha=0.6, color=line.get_color())
             ax.set_xlabel("samples")
             ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 0))
             ax.set_ylabel(f"evaluation {key}")
@@ -89,5 +96,7 @@ if __name__ == "__main__":
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--title", default="")
     p.add_argument("--metric", default="distance")
+    p.add_argument("--labels", nargs="*", default=None)
+    p.add_argument("--rollout", action="store_true", help="also the training episodes' means (rollout/<key>)")
     a = p.parse_args()
-    print(plot_seeds(a.csvs, a.out, a.title, a.metric))
+    print(plot_seeds(a.csvs, a.out, a.title, a.metric, a.labels, a.rollout))
