@@ -30,8 +30,10 @@ bench:
     - balance_smoke_cross
     - balance_liquid_ball
     - balance_liquid_cross
-    - ballgame_winwin
+    - ballgame_winwin          # water (Section 5.2)
     - ballgame_zerosum
+    - ballgame_winwin_smoke    # the smoke variants (not in the paper)
+    - ballgame_zerosum_smoke
     - music
   train_scene: balance_smoke_ball   # the train case's recipe: conf/train.yaml with scene=<this>
   train_policies: [default, paper]  # conf/policy/ networks the train case times
