@@ -67,6 +67,15 @@ def _take(obs: dict, b) -> dict:
     return {k: np.array(v[b]) for k, v in obs.items()}
 
 
+def _member_seeds(seed: int | list[int] | None, n: int) -> list[int]:
+    """The first n episode seeds of a vector reset: fresh entropy, seed + k, or the given list."""
+    if seed is None:
+        return [int(s) for s in np.random.SeedSequence().generate_state(n)]
+    if isinstance(seed, int):
+        return [seed + k for k in range(n)]
+    return list(seed)[:n]
+
+
 def check_action(action, batch: int | None, size: int = 3) -> np.ndarray:
     """The action as float64 of shape (size,) or (batch, size), or a ValueError saying what is wrong."""
     shape = (size,) if batch is None else (batch, size)
@@ -189,12 +198,7 @@ class FluidVectorEnv(VectorEnv):
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
         B = self.num_envs
-        if seed is None:
-            seeds = [int(s) for s in np.random.SeedSequence().generate_state(B)]
-        elif isinstance(seed, int):
-            seeds = [seed + k for k in range(B)]
-        else:
-            seeds = list(seed)
+        seeds = _member_seeds(seed, B)
         self.scene.reset(np.arange(B), seeds)
         return self.scene.observe(0), {}
 
@@ -255,12 +259,7 @@ class SelfPlayVectorEnv(VectorEnv):
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
         B = self.games
-        if seed is None:
-            seeds = [int(s) for s in np.random.SeedSequence().generate_state(B)]
-        elif isinstance(seed, int):
-            seeds = [seed + k for k in range(B)]
-        else:
-            seeds = list(seed)[:B]
+        seeds = _member_seeds(seed, B)
         self.scene.reset(np.arange(B), seeds)
         return self._observe(), {}
 
