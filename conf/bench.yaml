@@ -18,6 +18,7 @@ bench:
     - smoke_jet
     - smoke_body          # two-way coupled ball and cross: trajectory error, env-steps/s, adaptive-grid estimate
     - liquid              # dam break run time against error per level-set scheme, liquid+ball/cross env-steps/s, volume books
+    - profile             # ms a step by stage (advection, jets, body, level set, solve by multigrid level, ...) on each scene type
     - scenes              # env-steps/s of each scene's vector env; full mode: random vs scripted over scene_episodes seeded episodes
     - train               # one training iteration's wall time by phase (simulation, policy, autoencoder, TRPO, logging) per network
                           # (also: shallow_water, by name: bench.cases=[shallow_water], docs/shallow_water.md)

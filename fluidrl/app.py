@@ -243,6 +243,8 @@ def run_bench(cfg: DictConfig, output_dir: str | Path) -> dict:
     scenes = {name: compose_scene(name) for name in bench.scenes} if "scenes" in bench.cases else {}
     if "shallow_water" in bench.cases:
         scenes["shallow_water"] = compose_scene("shallow_water")
+    if "profile" in bench.cases and "music" not in scenes:
+        scenes["music"] = compose_scene("music")
     trainings = bench_trainings(bench) if "train" in bench.cases else None
     with run_directory(Path(output_dir)), recorded("bench", cfg, Path(output_dir)) as result:
         result.value = run(bench=bench, solver=solver, output_dir=Path(output_dir), scenes=scenes, trainings=trainings)

@@ -120,3 +120,28 @@ def test_bench_train_splits_an_iteration_by_phase_and_extrapolates_a_subsample(t
         assert (tmp_path / f"train_{name}.rrd").stat().st_size > 0
     assert "train: one iteration's wall time" in proc.stdout
 
+
+
+def test_bench_profile_times_each_stage_of_each_scene_type(tmp_path):
+    """The profile case: per scene, the stages that the flow runs take time and nest inside the
+    step, the multigrid levels inside the preconditioner, the liquid's surface work shows, and
+    the table prints."""
+    cmd = [installed_executable("fluidrl"), "bench", "bench.cases=[profile]", "bench.windows=1", "bench.window_steps=4",
+           "bench.warmup_steps=2", "solver.nx=80", "solver.ny=48", f"hydra.run.dir={tmp_path}"]
+    proc = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=900, env={**os.environ, "COLUMNS": "200"})
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "profile: ms a step by stage" in proc.stdout
+    res = json.loads((tmp_path / "bench.json").read_text())["cases"]["profile"]
+    assert set(res["scenes"]) == {"smoke_jet", "smoke_ball", "smoke_cross", "liquid_ball", "liquid_cross", "music"}
+    for name, row in res["scenes"].items():
+        ms = row["ms_per_step"]
+        assert all(v >= 0.0 for k, v in ms.items() if k != "outside"), name
+        assert 0.0 < ms["step"] <= row["wall_ms_per_step"]
+        assert ms["precondition"] <= ms["solve"] and ms["advect_velocity"] > 0.0
+        parts = sum(ms[k] for k in ms if k not in ("step", "precondition", "outside") and not k.startswith("level_"))
+        assert parts <= ms["step"]
+        liquid = name.startswith("liquid") or name == "music"
+        assert (ms["surface"] > 0.0 and ms["extrapolate"] > 0.0) == liquid, name
+        levels = [v for k, v in ms.items() if k.startswith("level_")]
+        assert (len(levels) > 1) == (not liquid) and sum(levels) <= ms["precondition"]
+        assert (ms["body_couple"] > 0.0) == (name != "smoke_jet")

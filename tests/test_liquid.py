@@ -376,3 +376,55 @@ def test_liquid_projection_and_blow_up_dump(tmp_path):
         sim.step(3)
     arrays, _ = read_h5(info.value.dump_path)
     assert arrays["level_set"].shape == sim._c.shape and "liquid_stats" in arrays
+
+
+def _extrapolate_by_layers(f, g, w, layers, n_j, n_i, nx, periodic_x):
+    """The extrapolation's definition, scanned over the whole grid once per layer: a face of
+    layer k (open, not yet known, next to a face of a layer < k) becomes the mean of those
+    neighbours; faces beyond the last layer are set to 0."""
+    f = f.copy()
+    mark = np.zeros(f.shape, np.int64)
+    mark[1:n_j + 1, 1:n_i + 1] = g[1:n_j + 1, 1:n_i + 1] > 0.0
+    n_i = nx if periodic_x else n_i
+    for layer in range(2, layers + 2):
+        new = []
+        for j in range(1, n_j + 1):
+            for i in range(1, n_i + 1):
+                if mark[j, i] or w[j, i] == 0.0:
+                    continue
+                il, ir = i - 1, i + 1
+                if periodic_x:
+                    il, ir = (il - 1) % nx + 1, (ir - 1) % nx + 1
+                vals = [f[jj, ii] for jj, ii in ((j, il), (j, ir), (j - 1, i), (j + 1, i)) if 0 < mark[jj, ii] < layer]
+                if vals:
+                    new.append((j, i, sum(vals) / len(vals)))
+        for j, i, val in new:
+            f[j, i] = val
+            mark[j, i] = layer
+    rest = (mark[1:n_j + 1, 1:n_i + 1] == 0) & (w[1:n_j + 1, 1:n_i + 1] > 0.0)
+    f[1:n_j + 1, 1:n_i + 1][rest] = 0.0
+    return f
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+def test_extrapolation_visits_only_the_front_and_matches_the_layer_definition(periodic):
+    """The kernel keeps a queue of the faces next to the last layer instead of scanning the grid
+    once per layer; its result equals the layer-by-layer definition to the last bit, for the
+    u-faces and the v-faces, with solid faces in the way and liquid across a periodic seam."""
+    nx, ny, layers = 14, 11, 4
+    rng = np.random.default_rng(3)
+    u = rng.standard_normal((ny + 2, nx + 3))
+    v = rng.standard_normal((ny + 3, nx + 2))
+    gx = np.where(rng.uniform(size=u.shape) < 0.12, 1.0, 0.0)
+    gy = np.where(rng.uniform(size=v.shape) < 0.12, 1.0, 0.0)
+    wx = np.where(rng.uniform(size=u.shape) < 0.1, 0.0, 1.0)
+    wy = np.where(rng.uniform(size=v.shape) < 0.1, 0.0, 1.0)
+    gx[:, 1] = 1.0   # liquid at the seam
+    want_u = _extrapolate_by_layers(u, gx, wx, layers, ny, nx + 1, nx, periodic)
+    want_v = _extrapolate_by_layers(v, gy, wy, layers, ny + 1, nx, nx, periodic)
+    mark_u, mark_v = np.zeros(u.shape, np.int8), np.zeros(v.shape, np.int8)
+    lk.extrapolate_velocity(u, v, gx, gy, wx, wy, mark_u, mark_v, layers, nx, ny, periodic)
+    cols = slice(1, nx + 1) if periodic else slice(1, nx + 2)
+    np.testing.assert_array_equal(u[1:ny + 1, cols], want_u[1:ny + 1, cols])
+    np.testing.assert_array_equal(v[1:ny + 2, 1:nx + 1], want_v[1:ny + 2, 1:nx + 1])
+    assert (mark_u[1:ny + 1, cols] == layers + 1).any()   # the last layer was reached

@@ -22,6 +22,7 @@ from fluidrl.solver import (
     ViscosityConfig,
 )
 from fluidrl.solver.kernels import pressure as pk
+from fluidrl.solver.kernels import timing as tk
 
 PER = Boundary(kind="periodic")
 
@@ -107,7 +108,7 @@ def test_pcg_recovers_a_known_solution(method, kind, body):
                             sim._singular, sim._n_active[0], float(b.sum()), sim._lvl_b[0], sim._lvl_x[0],
                             sim._lvl_t[0], sim._lvl_wx[0], sim._lvl_wy[0], sim._lvl_dinv[0], sim._lnx, sim._lny,
                             sim._coarse_inv[0], 0.8, 3, sim._prec[0], sim.periodic_x, sim.periodic_y,
-                            sim._jcell[0], sim._jval[0], nj, sim._body_minv[0])
+                            sim._jcell[0], sim._jval[0], nj, sim._body_minv[0], np.zeros(tk.NT, np.int64))
     assert res <= 1e-13
     err = np.abs(q[active] - (q[active].mean() if sim._singular else 0.0) - q_true[active]).max()
     assert err <= 1e-8 * np.abs(q_true).max(), (its, err)
@@ -153,7 +154,7 @@ def test_multigrid_preconditioner_is_symmetric(precision, rtol, kind):
     z1, z2 = np.zeros(shape), np.zeros(shape)
     args = (sim._lvl_b[0], sim._lvl_x[0], sim._lvl_t[0], sim._lvl_wx[0], sim._lvl_wy[0], sim._lvl_dinv[0],
             sim._lnx, sim._lny, sim._coarse_inv[0], 0.8, 3, sim.periodic_x, sim.periodic_y, sim._singular,
-            sim._n_active[0])
+            sim._n_active[0], np.zeros(tk.NT, np.int64))
     pk._apply_mg(r1, z1, *args)
     pk._apply_mg(r2, z2, *args)
     a, b = float(np.sum(z1 * r2)), float(np.sum(r1 * z2))
@@ -361,3 +362,32 @@ def test_periodic_wrap_of_a_runaway_position_stays_an_index():
     for x in (np.inf, -np.inf, np.nan, 1e20, 3e17, -7.5):
         y = _wrap_or_clamp(x, length, True)
         assert 0.0 <= y <= length
+
+
+def test_stage_timers_account_for_the_step():
+    """The step times its own stages: every slot is non-negative, the stages that run take time
+    and those that do not take none, the parts nest (levels within the preconditioner, within
+    the solve) and add up to no more than the step; a reset starts them again from zero."""
+    flow = FlowSpec(top=Boundary(kind="open"), jets=[JetSpec()], density=True,
+                    body=BodySpec(shape="ball", radius=0.25, position=[2.0, 1.0]))
+    sim = BatchSolver(SolverConfig(nx=64, ny=32, width=4.0, height=2.0, dt=0.02), flow, 2)
+    sim.jet_on[:] = 1.0
+    sim.step(5)
+    st = sim.stage_seconds()
+    assert set(st) == {*tk.STAGE_NAMES, *(f"level_{k}" for k in range(len(sim._lnx)))}
+    assert all((v >= 0.0).all() and v.shape == (2,) for v in st.values())
+    for name in ("step", "advect_scalar", "advect_velocity", "body_couple", "solve", "precondition", "level_0"):
+        assert (st[name] > 0.0).all(), name
+    for name in ("viscosity", "surface", "extrapolate"):
+        assert (st[name] == 0.0).all(), name
+    top = sum(st[k] for k in tk.STAGE_NAMES if k not in ("step", "precondition"))
+    assert (top <= st["step"]).all() and (top >= 0.5 * st["step"]).all()
+    assert (st["precondition"] <= st["solve"]).all()
+    assert (sum(st[f"level_{k}"] for k in range(len(sim._lnx))) <= st["precondition"]).all()
+    sim.reset_stage_seconds()
+    assert all((v == 0.0).all() for v in sim.stage_seconds().values())
+    sim.step(1)
+    before = sim.stage_seconds()["step"]
+    assert (before > 0.0).all()
+    sim.reset_members([0])   # restarting an episode leaves the timers alone
+    np.testing.assert_array_equal(sim.stage_seconds()["step"], before)

@@ -98,7 +98,9 @@ def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path, scenes: dict
         if case == "scenes":
             from fluidrl.bench.scene_bench import case_scenes
 
-            results["cases"][case] = case_scenes(bench, scenes or {}, full)
+            # the dict also carries what other cases need (shallow water, the profile's music)
+            results["cases"][case] = case_scenes(bench, {k: v for k, v in (scenes or {}).items() if k in bench.scenes},
+                                                 full)
             continue
         if case == "train":
             from fluidrl.bench.train_bench import case_train
@@ -109,6 +111,11 @@ def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path, scenes: dict
             from fluidrl.bench.shallow_bench import case_shallow_water
 
             results["cases"][case] = case_shallow_water(bench, (scenes or {})["shallow_water"], full)
+            continue
+        if case == "profile":
+            from fluidrl.bench.profile_bench import case_profile
+
+            results["cases"][case] = case_profile(bench, solver, (scenes or {}).get("music"))
             continue
         results["cases"][case] = CASES[case](bench, solver, output_dir, full)
     try:
@@ -468,6 +475,11 @@ def _print_table(results: dict) -> None:
 
             console.print(shallow_table(res))
             continue
+        if case == "profile":
+            from fluidrl.bench.profile_bench import profile_table
+
+            console.print(profile_table(res))
+            continue
         table = Table(title=f"{case}: {res['metric']}")
         for col in ("config", "error", "order", "time (s/sim s)", "steps/s", "PCG it", "max |div|", "pareto"):
             table.add_column(col)
@@ -525,7 +537,7 @@ def _plot(results: dict, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    results = {**results, "cases": {k: v for k, v in results["cases"].items() if k not in ("scenes", "train", "shallow_water")}}
+    results = {**results, "cases": {k: v for k, v in results["cases"].items() if k not in ("scenes", "train", "shallow_water", "profile")}}
     if not results["cases"]:
         return
     n = len(results["cases"])

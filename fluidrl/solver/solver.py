@@ -24,6 +24,7 @@ from fluidrl.solver.kernels import liquid as lk
 from fluidrl.solver.kernels import pressure as pk
 from fluidrl.solver.kernels import rigid as rk
 from fluidrl.solver.kernels import step as sk
+from fluidrl.solver.kernels import timing as tk
 from fluidrl.solver.spec import SIDES, Box, FlowSpec
 
 _KIND_CODES = {"wall": BOUNDARY_WALL, "open": BOUNDARY_OPEN, "periodic": BOUNDARY_PERIODIC}
@@ -100,7 +101,7 @@ class BatchSolver:
     _STATIC = frozenset({"kinds", "_tang_base", "_tmask_base", "_jet_side", "_jet_radius", "_jet_speed", "_jet_model",
                          "_jet_depth", "_jet_tau", "_jet_emit", "_zero_u", "_zero_v", "_zero_tang", "_lnx", "_lny",
                          "_obs_kind", "_obs_geo", "_mirror", "_body_param", "_wxs", "_wys", "_lq", "_area_static",
-                         "_drains", "_snapshot"})
+                         "_drains", "_snapshot", "_prof"})
 
     def _batched_state(self, b: int) -> dict[str, np.ndarray]:
         """Copies of member b's slice of every per-simulation array (fields, scratch, body, jets, books)."""
@@ -288,6 +289,7 @@ class BatchSolver:
         self.kinetic_energy = np.zeros(B)
         self.max_speed = np.zeros(B)
         self._finite = np.ones(B, dtype=np.bool_)
+        self._prof = np.zeros((B, tk.NT), dtype=np.int64)
 
     def _build_pressure_operator(self) -> None:
         """Face weights from the static geometry, then the preconditioner's data."""
@@ -303,6 +305,7 @@ class BatchSolver:
         self._lnx = np.array(lnx, dtype=np.int64)
         self._lny = np.array(lny, dtype=np.int64)
         L = len(lnx)
+        assert L <= tk.MAX_LEVELS, "the stage timers hold fewer multigrid levels than this grid coarsens to"
         mg_shape = (B, L, ny + 3, nx + 3) if self._method == 0 else (B, 1, 1, 1)
         mdt = np.dtype(pcfg.mg_precision)
         self._lvl_b, self._lvl_x, self._lvl_t, self._lvl_wx, self._lvl_wy, self._lvl_dinv = (
@@ -551,7 +554,8 @@ class BatchSolver:
                    self.viscosity_iterations, self.viscosity_residual, self.kinetic_energy, self.max_speed,
                    self._finite, *self._body_args(),
                    self._obs_kind, self._obs_geo, self._mirror, self._cpts, self.contact_impulse,
-                   self.contact_approach, self.contact_touched, self.body_substeps, *self._liquid_args())
+                   self.contact_approach, self.contact_touched, self.body_substeps, *self._liquid_args(),
+                   self._prof)
             self._u, self._u_new = self._u_new, self._u
             self._v, self._v_new = self._v_new, self._v
             if "advect_density" in st or self.liquid:
@@ -576,7 +580,7 @@ class BatchSolver:
                                   self._coarse_inv, pc.mg_omega, pc.mg_sweeps, self._prec, self.kinds,
                                   self._tang, self._tmask, self.pressure_iterations, self.pressure_residual,
                                   self.nx, self.ny, self.dx, self.dt, *(a for k, a in enumerate(self._body_args()) if k != 1),
-                                  self.liquid, self._c, *self._liquid_args()[1:])
+                                  self.liquid, self._c, *self._liquid_args()[1:], self._prof)
 
     def project(self) -> None:
         """Make the current velocity divergence-free (one projection, no time advance).
@@ -587,6 +591,24 @@ class BatchSolver:
         self._fill_ghosts()
         self._project()
         self._q[...] = 0.0
+
+    def stage_seconds(self) -> dict[str, np.ndarray]:
+        """Wall time spent in each stage of the step since construction (or the last
+        :meth:`reset_stage_seconds`), per simulation: name -> (B,) seconds.
+
+        The names are :data:`fluidrl.solver.kernels.timing.STAGE_NAMES` and ``level_<l>`` for each
+        multigrid level's share of the V-cycles (0 the finest); ``solve`` includes
+        ``precondition``, which includes the levels, and ``step`` is the whole step.
+        """
+        out = {name: self._prof[:, k] * 1e-9 for k, name in enumerate(tk.STAGE_NAMES)}
+        if self._method == 0:
+            for level in range(len(self._lnx)):
+                out[f"level_{level}"] = self._prof[:, tk.T_LEVEL + level] * 1e-9
+        return out
+
+    def reset_stage_seconds(self) -> None:
+        """Zero the stage timers of :meth:`stage_seconds`."""
+        self._prof[...] = 0
 
     def diagnostics(self) -> None:
         """Refresh ``kinetic_energy``, ``max_speed`` (and the finite flags)."""

@@ -197,9 +197,32 @@ def _wrap_columns(f, mark, nx, staggered):
             mark[j, nx + 1] = mark[j, 1]
 
 
+@njit(inline="always", fastmath=FASTMATH)
+def _queue_neighbours(j, i, w, mark, queue, nq, n_j, n_i, nx, periodic_x):
+    # open, unmarked faces next to (j, i) join the next layer's queue (mark -1 while queued)
+    for k in range(4):
+        jj = j + (1 if k == 3 else (-1 if k == 2 else 0))
+        ii = i + (1 if k == 1 else (-1 if k == 0 else 0))
+        if periodic_x:
+            if ii < 1:
+                ii = nx
+            elif ii > nx:
+                ii = 1
+        if jj < 1 or jj > n_j or ii < 1 or ii > n_i:
+            continue
+        if mark[jj, ii] == 0 and w[jj, ii] != 0.0:
+            mark[jj, ii] = -1
+            queue[nq] = jj * mark.shape[1] + ii
+            nq += 1
+    return nq
+
+
 @njit(fastmath=FASTMATH)
 def _extrapolate_component(f, g, w, mark, layers, n_j, n_i, nx, periodic_x, staggered):
-    # mark: 1 on faces touching the liquid, k on faces filled in layer k, 0 elsewhere
+    # mark: 1 on faces touching the liquid, k on faces filled in layer k, 0 elsewhere. A face of
+    # layer k is the mean of its neighbours of layers < k, so a layer is independent of the order
+    # its faces are visited in: only the queue of faces next to the last layer is visited, not
+    # the whole grid once per layer.
     for j in range(mark.shape[0]):
         for i in range(mark.shape[1]):
             mark[j, i] = 0
@@ -209,34 +232,59 @@ def _extrapolate_component(f, g, w, mark, layers, n_j, n_i, nx, periodic_x, stag
                 mark[j, i] = 1
     if periodic_x:
         n_i = nx
+    # a face is queued at most once (queued and marked faces are not queued again): n_j n_i
+    # entries of flat indices j * stride + i suffice
+    stride = mark.shape[1]
+    cur = np.empty(n_j * n_i + 1, np.int32)
+    nxt = np.empty(n_j * n_i + 1, np.int32)
+    n_cur = 0
+    for j in range(1, n_j + 1):
+        for i in range(1, n_i + 1):
+            if mark[j, i] == 1:
+                n_cur = _queue_neighbours(j, i, w, mark, cur, n_cur, n_j, n_i, nx, periodic_x)
     for layer in range(2, layers + 2):
-        if periodic_x:
-            _wrap_columns(f, mark, nx, staggered)
-        for j in range(1, n_j + 1):
-            for i in range(1, n_i + 1):
-                if mark[j, i] != 0 or w[j, i] == 0.0:
-                    continue
-                s = 0.0
-                n = 0
-                m = mark[j, i - 1]
-                if 0 < m < layer:
-                    s += f[j, i - 1]
-                    n += 1
-                m = mark[j, i + 1]
-                if 0 < m < layer:
-                    s += f[j, i + 1]
-                    n += 1
-                m = mark[j - 1, i]
-                if 0 < m < layer:
-                    s += f[j - 1, i]
-                    n += 1
-                m = mark[j + 1, i]
-                if 0 < m < layer:
-                    s += f[j + 1, i]
-                    n += 1
-                if n > 0:
-                    f[j, i] = s / n
-                    mark[j, i] = layer
+        for q in range(n_cur):
+            j = cur[q] // stride
+            i = cur[q] - j * stride
+            il = i - 1
+            ir = i + 1
+            if periodic_x:
+                if il < 1:
+                    il = nx
+                if ir > nx:
+                    ir = 1
+            s = 0.0
+            n = 0
+            m = mark[j, il]
+            if 0 < m < layer:
+                s += f[j, il]
+                n += 1
+            m = mark[j, ir]
+            if 0 < m < layer:
+                s += f[j, ir]
+                n += 1
+            m = mark[j - 1, i]
+            if 0 < m < layer:
+                s += f[j - 1, i]
+                n += 1
+            m = mark[j + 1, i]
+            if 0 < m < layer:
+                s += f[j + 1, i]
+                n += 1
+            f[j, i] = s / n
+        # marked only after the whole layer is computed: a face of this layer must not read another
+        for q in range(n_cur):
+            j = cur[q] // stride
+            mark[j, cur[q] - j * stride] = layer
+        n_next = 0
+        if layer < layers + 1:
+            for q in range(n_cur):
+                j = cur[q] // stride
+                n_next = _queue_neighbours(j, cur[q] - j * stride, w, mark, nxt, n_next, n_j, n_i, nx, periodic_x)
+        cur, nxt = nxt, cur
+        n_cur = n_next
+    if periodic_x:
+        _wrap_columns(f, mark, nx, staggered)
     # beyond the extrapolated band the air is at rest: no stale velocity survives there
     for j in range(1, n_j + 1):
         for i in range(1, n_i + 1):
@@ -302,31 +350,49 @@ def reinitialise(phi, dist, fixed, area, layers, band, dx, nx, ny, periodic_x):
     3. |phi| is capped at band (m). dist (float) and fixed (int) are cell-shaped scratch.
     """
     big = 1e30
-    # 1. into the solids
+    # 1. into the solids: a cell of layer k takes the mean of its neighbours of layers < k, so
+    # only the solid cells are visited, in grid order, once per layer
+    n_solid = 0
     for j in range(1, ny + 1):
         for i in range(1, nx + 1):
-            fixed[j, i] = 1 if area[j, i] > 0.0 else 0
+            if area[j, i] > 0.0:
+                fixed[j, i] = 1
+            else:
+                fixed[j, i] = 0
+                n_solid += 1
+    solid = np.empty(n_solid, np.int32)
+    n_solid = 0
+    stride = phi.shape[1]
+    for j in range(1, ny + 1):
+        for i in range(1, nx + 1):
+            if fixed[j, i] == 0:
+                solid[n_solid] = j * stride + i
+                n_solid += 1
     for layer in range(2, layers + 2):
-        for j in range(1, ny + 1):
-            for i in range(1, nx + 1):
-                if fixed[j, i] != 0:
+        for c in range(n_solid):
+            j = solid[c] // stride
+            i = solid[c] - j * stride
+            if fixed[j, i] != 0:
+                continue
+            s = 0.0
+            n = 0
+            for k in range(4):
+                jj = j + (1 if k == 0 else (-1 if k == 1 else 0))
+                ii = i + (1 if k == 2 else (-1 if k == 3 else 0))
+                if periodic_x:
+                    if ii < 1:
+                        ii = nx
+                    elif ii > nx:
+                        ii = 1
+                if jj < 1 or jj > ny or ii < 1 or ii > nx:
                     continue
-                s = 0.0
-                n = 0
-                for k in range(4):
-                    jj = j + (1 if k == 0 else (-1 if k == 1 else 0))
-                    ii = i + (1 if k == 2 else (-1 if k == 3 else 0))
-                    if periodic_x:
-                        ii = (ii - 1) % nx + 1
-                    if jj < 1 or jj > ny or ii < 1 or ii > nx:
-                        continue
-                    m = fixed[jj, ii]
-                    if 0 < m < layer:
-                        s += phi[jj, ii]
-                        n += 1
-                if n > 0:
-                    phi[j, i] = s / n
-                    fixed[j, i] = layer
+                m = fixed[jj, ii]
+                if 0 < m < layer:
+                    s += phi[jj, ii]
+                    n += 1
+            if n > 0:
+                phi[j, i] = s / n
+                fixed[j, i] = layer
     # 2a. cells at the surface (and the box around them that can be within band of it)
     ja = ny + 1
     jb = 0
@@ -339,8 +405,10 @@ def reinitialise(phi, dist, fixed, area, layers, band, dx, nx, ny, periodic_x):
             il = i - 1
             ir = i + 1
             if periodic_x:
-                il = (il - 1) % nx + 1
-                ir = (ir - 1) % nx + 1
+                if il < 1:
+                    il = nx
+                if ir > nx:
+                    ir = 1
             pl = phi[j, il] if il >= 1 else p
             pr = phi[j, ir] if ir <= nx else p
             pb = phi[j - 1, i] if j > 1 else p
@@ -385,8 +453,10 @@ def reinitialise(phi, dist, fixed, area, layers, band, dx, nx, ny, periodic_x):
                 il = i - 1
                 ir = i + 1
                 if periodic_x:
-                    il = (il - 1) % nx + 1
-                    ir = (ir - 1) % nx + 1
+                    if il < 1:
+                        il = nx
+                    if ir > nx:
+                        ir = 1
                 a = big
                 if il >= 1:
                     a = dist[j, il]
@@ -448,7 +518,7 @@ def liquid_kinetic_energy(ub, vb, wx, wy, gx, gy, nxu, nyv, nx, dx):
 @njit(fastmath=FASTMATH)
 def push_only_solve(q, b, r, z, p, ap, ox, oy, dinv, method, tol, max_iter, n_active, lvl_b, lvl_x, lvl_t,
                     lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv, omega, sweeps, prec, mic_tau, px, py,
-                    jcell, jval, nj, minv, pin, jsave, max_outer):
+                    jcell, jval, nj, minv, pin, jsave, max_outer, prof):
     """The pressure solve with q >= 0 at the body's liquid cells (the J list), by an active set
     warm-started from ``pin`` (cells pinned at the last step; rewritten here). Returns
     (CG iterations in all, natural residual, active-set rounds, pinned cells).
@@ -488,7 +558,7 @@ def push_only_solve(q, b, r, z, p, ap, ox, oy, dinv, method, tol, max_iter, n_ac
                 n_act += 1
         it, _ = pcg_solve(q, b, r, z, p, ap, ox, oy, dinv, method, tol, max_iter, False, max(n_active - n_act, 1),
                             0.0, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv, omega, sweeps,
-                            prec, px, py, jcell, jval, nj, minv)
+                            prec, px, py, jcell, jval, nj, minv, prof)
         total_it += it
         # the free cells' residual is in r; replace the J cells' part by the natural residual
         rn2 = 0.0

@@ -20,6 +20,7 @@ from numba import njit
 
 from fluidrl.solver.kernels import FASTMATH
 from fluidrl.solver.kernels.boundary import wrap_cell_ghosts
+from fluidrl.solver.kernels.timing import T_LEVEL, T_PRECONDITION, now_ns
 
 
 @njit(fastmath=FASTMATH)
@@ -166,47 +167,59 @@ def _jacobi_sweep(src, dst, b, wx, wy, dinv, omega, nx, ny):
 
 
 @njit(fastmath=FASTMATH)
-def _smooth(x, t, b, wx, wy, dinv, omega, sweeps, from_zero, nx, ny, px, py):
-    """`sweeps` damped-Jacobi sweeps on x (in place, t is scratch)."""
-    k = 0
+def _smooth(x, t, b, wx, wy, dinv, omega, sweeps, xc, nx, ny, px, py):
+    """`sweeps` damped-Jacobi sweeps ending in x (t is scratch), started from zero (the first
+    sweep from x = 0 is x = omega D^-1 b) when xc has no rows, else from x plus the coarse
+    correction xc prolongated by copy (x[j, i] + xc[(j + 1) // 2, (i + 1) // 2]).
+
+    The start is written into whichever of x and t makes the last sweep land in x, so no copy
+    pass is needed for an odd count."""
+    from_zero = xc.shape[0] == 0
+    n = sweeps - 1 if from_zero else sweeps
+    start = x if n % 2 == 0 else t
+    other = t if n % 2 == 0 else x
     if from_zero:
         for j in range(1, ny + 1):
             for i in range(1, nx + 1):
-                x[j, i] = omega * dinv[j, i] * b[j, i]
-        k = 1
-    in_x = True
-    while k < sweeps:
-        if in_x:
-            wrap_cell_ghosts(x, px, py, nx, ny)
-            _jacobi_sweep(x, t, b, wx, wy, dinv, omega, nx, ny)
-        else:
-            wrap_cell_ghosts(t, px, py, nx, ny)
-            _jacobi_sweep(t, x, b, wx, wy, dinv, omega, nx, ny)
-        in_x = not in_x
-        k += 1
-    if not in_x:
+                start[j, i] = omega * dinv[j, i] * b[j, i]
+    else:
         for j in range(1, ny + 1):
+            jc = (j + 1) >> 1
             for i in range(1, nx + 1):
-                x[j, i] = t[j, i]
+                start[j, i] = x[j, i] + xc[jc, (i + 1) >> 1]
+    for k in range(n):
+        if k % 2 == 0:
+            wrap_cell_ghosts(start, px, py, nx, ny)
+            _jacobi_sweep(start, other, b, wx, wy, dinv, omega, nx, ny)
+        else:
+            wrap_cell_ghosts(other, px, py, nx, ny)
+            _jacobi_sweep(other, start, b, wx, wy, dinv, omega, nx, ny)
 
 
 @njit(fastmath=FASTMATH)
 def vcycle(lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
-           omega, sweeps, px, py):
+           omega, sweeps, px, py, prof):
     """One symmetric V-cycle: approximately solves level 0 for lvl_x[0] given lvl_b[0].
 
     Level arrays are (L, NY, NX) with level l using [0:lny[l] + 2, 0:lnx[l] + 2]; their entries
     outside a level and its ghosts stay 0 (periodic ghosts are rewritten by wrapping).
+    prof[T_LEVEL + l] accumulates the ns spent on level l (:mod:`fluidrl.solver.kernels.timing`).
     """
     n_levels = lnx.shape[0]
+    # the damping factor in the levels' precision: a float64 omega would promote every float32
+    # sweep to float64 arithmetic (measured: 17 against 12 us a sweep at 160 x 96)
+    w = np.empty(1, lvl_dinv.dtype)
+    w[0] = omega
+    om = w[0]
     for l in range(n_levels - 1):
+        t0 = now_ns()
         nx = lnx[l]
         ny = lny[l]
         x = lvl_x[l]
         b = lvl_b[l]
         wx = lvl_wx[l]
         wy = lvl_wy[l]
-        _smooth(x, lvl_t[l], b, wx, wy, lvl_dinv[l], omega, sweeps, True, nx, ny, px, py)
+        _smooth(x, lvl_t[l], b, wx, wy, lvl_dinv[l], om, sweeps, lvl_x[l, :0], nx, ny, px, py)
         # residual, restricted by summing the 4 children
         bc = lvl_b[l + 1]
         ncx = lnx[l + 1]
@@ -226,7 +239,9 @@ def vcycle(lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
                 ax = ((wl + wr + wb + wt) * xc - wl * x[j, i - 1] - wr * x[j, i + 1]
                       - wb * x[j - 1, i] - wt * x[j + 1, i])
                 bc[jc, (i + 1) >> 1] += b[j, i] - ax
+        prof[T_LEVEL + l] += now_ns() - t0
     # coarsest level: dense pseudo-inverse
+    t0 = now_ns()
     lc = n_levels - 1
     nx = lnx[lc]
     ny = lny[lc]
@@ -240,17 +255,14 @@ def vcycle(lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
                 for ii in range(1, nx + 1):
                     acc += coarse_inv[k, (jj - 1) * nx + (ii - 1)] * bb[jj, ii]
             xb[j, i] = acc
+    prof[T_LEVEL + lc] += now_ns() - t0
     for l in range(n_levels - 2, -1, -1):
+        t0 = now_ns()
         nx = lnx[l]
         ny = lny[l]
-        x = lvl_x[l]
-        xc = lvl_x[l + 1]
-        for j in range(1, ny + 1):
-            jc = (j + 1) >> 1
-            for i in range(1, nx + 1):
-                x[j, i] += xc[jc, (i + 1) >> 1]
-        _smooth(x, lvl_t[l], lvl_b[l], lvl_wx[l], lvl_wy[l], lvl_dinv[l], omega, sweeps, False,
+        _smooth(lvl_x[l], lvl_t[l], lvl_b[l], lvl_wx[l], lvl_wy[l], lvl_dinv[l], om, sweeps, lvl_x[l + 1],
                 nx, ny, px, py)
+        prof[T_LEVEL + l] += now_ns() - t0
 
 
 # ----------------------------------------------------------------------------------------------
@@ -310,14 +322,14 @@ def _remove_mean(z, dinv, nx, ny, n_active):
 
 @njit(fastmath=FASTMATH)
 def _apply_mg(r, z, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
-              omega, sweeps, px, py, singular, n_active):
+              omega, sweeps, px, py, singular, n_active, prof):
     nx = lnx[0]
     ny = lny[0]
     b0 = lvl_b[0]
     for j in range(1, ny + 1):
         for i in range(1, nx + 1):
             b0[j, i] = r[j, i]
-    vcycle(lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv, omega, sweeps, px, py)
+    vcycle(lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv, omega, sweeps, px, py, prof)
     x0 = lvl_x[0]
     d0 = lvl_dinv[0]
     for j in range(1, ny + 1):
@@ -394,7 +406,7 @@ def mic0_factor(wx, wy, dinv, prec, nx, ny, tau):
 @njit(fastmath=FASTMATH)
 def pcg_solve(q, b, r, z, p, ap, wx, wy, dinv, method, tol, max_iter, singular, n_active, bsum,
               lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv, omega, sweeps,
-              prec, px, py, jcell, jval, nj, minv):
+              prec, px, py, jcell, jval, nj, minv, prof):
     """Solve (L + J M^-1 J^T) q = b by PCG from the warm start in q. method 0: MG-PCG, 1: MIC(0)-PCG.
 
     The rank-3 term of a coupled rigid body (nj > 0 cells in its J list, minv its inverse
@@ -402,6 +414,7 @@ def pcg_solve(q, b, r, z, p, ap, wx, wy, dinv, method, tol, max_iter, singular, 
 
     dinv is the level-0 inverse diagonal (0 marks cells that are not unknowns).
     Returns (iterations, ||r|| / ||b||). For a singular system, b is projected onto the range first.
+    prof[T_PRECONDITION] accumulates the ns of the preconditioner's applications.
     """
     nx = lnx[0]
     ny = lny[0]
@@ -433,11 +446,13 @@ def pcg_solve(q, b, r, z, p, ap, wx, wy, dinv, method, tol, max_iter, singular, 
             rn2 += val * val
     if rn2 <= thresh:
         return 0, np.sqrt(rn2 / bn2)
+    t0 = now_ns()
     if method == 0:
         rz = _apply_mg(r, z, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
-                       omega, sweeps, px, py, singular, n_active)
+                       omega, sweeps, px, py, singular, n_active, prof)
     else:
         rz = _apply_mic0(r, z, prec, wx, wy, nx, ny, singular, dinv, n_active)
+    prof[T_PRECONDITION] += now_ns() - t0
     for j in range(1, ny + 1):
         for i in range(1, nx + 1):
             p[j, i] = z[j, i]
@@ -468,11 +483,13 @@ def pcg_solve(q, b, r, z, p, ap, wx, wy, dinv, method, tol, max_iter, singular, 
             rn2 -= rsum * rsum / n_active
         if rn2 <= thresh:
             break
+        t0 = now_ns()
         if method == 0:
             rz_new = _apply_mg(r, z, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny,
-                               coarse_inv, omega, sweeps, px, py, singular, n_active)
+                               coarse_inv, omega, sweeps, px, py, singular, n_active, prof)
         else:
             rz_new = _apply_mic0(r, z, prec, wx, wy, nx, ny, singular, dinv, n_active)
+        prof[T_PRECONDITION] += now_ns() - t0
         beta = rz_new / rz
         rz = rz_new
         for j in range(1, ny + 1):

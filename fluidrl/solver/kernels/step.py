@@ -52,6 +52,23 @@ from fluidrl.solver.kernels.rigid import (
     place_body,
     prepare_body,
 )
+from fluidrl.solver.kernels.timing import (
+    T_ADVECT_SCALAR,
+    T_ADVECT_VELOCITY,
+    T_BODY_ADVANCE,
+    T_BODY_COUPLE,
+    T_BODY_PREDICT,
+    T_DIAGNOSTICS,
+    T_EXTRAPOLATE,
+    T_JETS,
+    T_RHS,
+    T_SOLVE,
+    T_STEP,
+    T_SURFACE,
+    T_UPDATE,
+    T_VISCOSITY,
+    now_ns,
+)
 from fluidrl.solver.kernels.viscosity import diffuse_implicit
 
 
@@ -95,7 +112,7 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
                jcell, jval, nj, body_mass, body_minv, body_force, body_dv, obs_kind, obs_geo, mirror, cpts,
                c_impulse, c_approach, c_touched, n_sub,
                do_liquid, src, area_static, area, ox, oy, gx, gy, mark_u, mark_v, dist, fixed, pin, jsave, drains,
-               lstats, lq):
+               lstats, lq, prof):
     """One time step of every simulation, all stages in one parallel loop over the batch.
 
     Reads (u, v, c) and writes the new state into (u_new, v_new, c_new) (the caller swaps them).
@@ -105,19 +122,23 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
     the coupled projection, the body's motion with its contacts, diagnostics.
     The body arrays are described in :mod:`fluidrl.solver.kernels.rigid`.
     A stage whose flag is off does nothing and its arrays may be (B, 1, 1) placeholders;
-    visc_u / visc_v are (B, 4, ...) viscosity scratch shaped like u / v.
+    visc_u / visc_v are (B, 4, ...) viscosity scratch shaped like u / v. prof (B, NT) accumulates
+    each member's ns per stage (:mod:`fluidrl.solver.kernels.timing`).
     """
     width = nx * dx
     height = ny * dx
     px = kinds[0] == 2
     py = kinds[2] == 2
     for b in prange(u.shape[0]):
+        pr = prof[b]
+        t_step = now_ns()
         ub = u[b]
         vb = v[b]
         un = u_new[b]
         vn = v_new[b]
         # --- smoke density
         cur_c = c[b]
+        t0 = t_step
         if do_density:
             cb = c[b]
             cn = c_new[b]
@@ -136,6 +157,10 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
                                        px, py, False)
                 maccormack_correct(cb, ch, cn, c_min[b], c_max[b], cn, nx, ny, clamp)
             cur_c = cn
+        t1 = now_ns()
+        if do_density:
+            pr[T_ADVECT_SCALAR] += t1 - t0
+        t0 = t1
         # --- velocity: under the trapezoidal split the advected field is u - g/2, while the
         # advecting velocity stays the divergence-free u
         fu = ub
@@ -169,6 +194,9 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
             maccormack_correct(fv, vh, vn, v_min[b], v_max[b], vn, nx, ny + 1, clamp)
         if do_split:
             add_pressure_gradient(un, vn, q[b], wx[b], wy[b], 0.5, nx, ny, px, py)
+        t1 = now_ns()
+        pr[T_ADVECT_VELOCITY] += t1 - t0
+        t0 = t1
         # --- jets
         if do_jets:
             # a liquid jet's emission marks its source cells, which the liquid's maintenance fills
@@ -178,6 +206,10 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
                                      tang_base, tmask_base, wx[b], wy[b], jet_side, jet_radius, jet_speed, jet_model,
                                      jet_depth, jet_tau, jet_emit, jet_pos[b], jet_tilt[b], jet_on[b],
                                      kinds, dt, dx, nx, ny)
+        t1 = now_ns()
+        if do_jets:
+            pr[T_JETS] += t1 - t0
+        t0 = t1
         # --- implicit viscosity
         if do_viscosity:
             fill_velocity_ghosts(un, vn, us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
@@ -191,6 +223,10 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
                                        visc_a, visc_theta, visc_tol, visc_max_iter, nx, ny)
             v_iters[b] = it
             v_resid[b] = res
+        t1 = now_ns()
+        if do_viscosity:
+            pr[T_VISCOSITY] += t1 - t0
+        t0 = t1
         # --- gravity on the fluid (hydrostatic buoyancy mode)
         if fluid_gravity > 0.0:
             wyb = wy[b]
@@ -218,6 +254,8 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
             if bounce:
                 for a in range(3):
                     v_start[a] = st[3 + a]
+        if do_body or fluid_gravity > 0.0:
+            pr[T_BODY_PREDICT] += now_ns() - t0
         # --- projection (coupled with the body when there is one)
         phi_now = c_new if do_density else c
         it, res = project_member(b, un, vn, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, tol, max_iter,
@@ -226,15 +264,20 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
                                  buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox, jcell, jval,
                                  nj, body_mass, body_minv, body_force, body_dv,
                                  do_liquid, True, phi_now, src, area_static, area, ox, oy, gx, gy,
-                                 mark_u, mark_v, dist, fixed, pin, jsave, drains, lstats, lq)
+                                 mark_u, mark_v, dist, fixed, pin, jsave, drains, lstats, lq, pr)
         p_iters[b] = it
         p_resid[b] = res
         # --- the body moves (sub-stepped contacts); its new fractions are rasterised next step
+        t0 = now_ns()
         if do_body:
             st = body_state[b]
             drift = 0.5 * (v_start - st[3:6])
             n_sub[b] = advance_body(st, body_param, obs_kind, obs_geo, kinds, mirror, width, height,
                                     dt, drift, cpts[b], c_impulse[b], c_approach[b], c_touched[b])
+        t1 = now_ns()
+        if do_body:
+            pr[T_BODY_ADVANCE] += t1 - t0
+        t0 = t1
         # --- diagnostics
         if do_diagnostics:
             if do_liquid:
@@ -244,6 +287,10 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
             kinetic[b] = ke
             max_speed[b] = vmax
             finite[b] = np.isfinite(ke)
+        t1 = now_ns()
+        if do_diagnostics:
+            pr[T_DIAGNOSTICS] += t1 - t0
+        pr[T_STEP] += t1 - t_step
 
 
 @njit(fastmath=FASTMATH)
@@ -287,7 +334,7 @@ def project_batch(u, v, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, t
                   do_body, buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox,
                   jcell, jval, nj, body_mass, body_minv, body_force, body_dv,
                   do_liquid, phi, src, area_static, area, ox, oy, gx, gy, mark_u, mark_v, dist, fixed, pin, jsave,
-                  drains, lstats, lq):
+                  drains, lstats, lq, prof):
     """Pressure projection of every simulation (coupled with its body, which does not move; a
     liquid's level set is not maintained here); iters[b], resid[b] report the PCG solve."""
     for b in prange(u.shape[0]):
@@ -297,7 +344,7 @@ def project_batch(u, v, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, t
                                  buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox, jcell, jval,
                                  nj, body_mass, body_minv, body_force, body_dv,
                                  do_liquid, False, phi, src, area_static, area, ox, oy, gx, gy, mark_u, mark_v, dist,
-                                 fixed, pin, jsave, drains, lstats, lq)
+                                 fixed, pin, jsave, drains, lstats, lq, prof[b])
         iters[b] = it
         resid[b] = res
 
@@ -308,7 +355,7 @@ def project_member(b, ub, vb, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, met
                    prec, kinds, tang, tmask, nx, ny, dx, dt, do_body, buoyancy_g, mic_tau, body_state, body_param,
                    sx, sy, wxs, wys, bbox, jcell, jval, nj, body_mass, body_minv, body_force, body_dv,
                    do_liquid, maintain, phi, src, area_static, area, ox, oy, gx, gy, mark_u, mark_v, dist, fixed,
-                   pin, jsave, drains, lstats, lq):
+                   pin, jsave, drains, lstats, lq, prof):
     """The projection of batch member b (velocity ub, vb; the other arrays batched), coupled with
     its body when do_body: the body's geometry at its current position and predicted velocity,
     the PCG solve, V = V* + M^-1 J^T q, then the fluid update. Returns (iterations, residual).
@@ -317,15 +364,21 @@ def project_member(b, ub, vb, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, met
     when maintain, the level set's sources, drains, reinitialisation and volume correction come
     first (at the body's new footprint); then the ghost-fluid operator, the solve (push-only at
     the body when lq[Q_PUSH_ONLY]), the update and the extrapolation of the velocity into the air.
+    prof (NT,) is the member's row of stage times (:mod:`fluidrl.solver.kernels.timing`).
     """
     px = kinds[0] == 2
     py = kinds[2] == 2
     sing = singular
+    t0 = now_ns()
     if do_liquid:
         phib = phi[b]
         if do_body:
             place_body(body_state[b], body_param, sx[b], sy[b], wx[b], wy[b], wxs, wys, us_u[b], us_v[b], bbox[b],
                        body_mass[b], dx, nx, ny, px, py)
+        t1 = now_ns()
+        if do_body:
+            prof[T_BODY_COUPLE] += t1 - t0
+        t0 = t1
         open_area(area_static, sx[b], sy[b], area[b], do_body, nx, ny)
         if maintain:
             maintain_level_set(phib, src[b], drains, area[b], dist[b], fixed[b], lstats[b], lq, kinds, ub, vb, us_u[b],
@@ -346,10 +399,17 @@ def project_member(b, ub, vb, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, met
         if method == 1:
             mic0_factor(ox[b], oy[b], dinv[b], prec[b], nx, rows[0], mic_tau)
         sing = singular and n_surf == 0
+        t1 = now_ns()
+        prof[T_SURFACE] += t1 - t0
+        t0 = t1
         if do_body:
             nj[b] = couple_body(body_state[b], body_mass[b], body_minv[b], sx[b], sy[b], dinv[b], bbox[b], jcell[b],
                                 jval[b], dx, nx, ny, px, py)
             sing = sing and body_mass[b, 5] < 1e-9
+        t1 = now_ns()
+        if do_body:
+            prof[T_BODY_COUPLE] += t1 - t0
+        t0 = t1
         divergence_rhs(ub, vb, us_u[b], us_v[b], wx[b], wy[b], rhs[b], nx, ny)
         mask_rhs(rhs[b], dinv[b], nx, ny)
         bsum = 0.0
@@ -357,27 +417,40 @@ def project_member(b, ub, vb, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, met
             for j in range(1, ny + 1):
                 for i in range(1, nx + 1):
                     bsum += rhs[b, j, i]
+        t1 = now_ns()
+        prof[T_RHS] += t1 - t0
+        t0 = t1
         if do_body and lq[Q_PUSH_ONLY] > 0.0:
             it, res, rounds, npin = push_only_solve(q[b], rhs[b], r[b], z[b], p[b], ap[b], ox[b], oy[b], dinv[b],
                                                     method, tol, max_iter, n_active[b], lvl_b[b], lvl_x[b], lvl_t[b],
                                                     lvl_wx[b], lvl_wy[b], lvl_dinv[b], lnx, rows, coarse_inv[b], omega,
                                                     sweeps, prec[b], mic_tau, px, py, jcell[b], jval[b], nj[b],
-                                                    body_minv[b], pin[b], jsave[b], int(lq[Q_MAX_OUTER]))
+                                                    body_minv[b], pin[b], jsave[b], int(lq[Q_MAX_OUTER]), prof)
             lstats[b, LS_ROUNDS] = rounds
             lstats[b, LS_PINNED] = npin
         else:
             it, res = pcg_solve(q[b], rhs[b], r[b], z[b], p[b], ap[b], ox[b], oy[b], dinv[b], method, tol, max_iter,
                                 sing, n_active[b], bsum, lvl_b[b], lvl_x[b], lvl_t[b], lvl_wx[b], lvl_wy[b],
                                 lvl_dinv[b], lnx, rows, coarse_inv[b], omega, sweeps, prec[b], px, py, jcell[b],
-                                jval[b], nj[b], body_minv[b])
+                                jval[b], nj[b], body_minv[b], prof)
+        t1 = now_ns()
+        prof[T_SOLVE] += t1 - t0
+        t0 = t1
         if do_body:
             finish_body(body_state[b], q[b], jcell[b], jval[b], nj[b], body_minv[b], body_mass[b], body_force[b],
                         body_dv[b], sx[b], sy[b], wx[b], wy[b], us_u[b], us_v[b], bbox[b], 0.0, dx, dt, nx, ny,
                         px, py)
         subtract_gradient_liquid(ub, vb, q[b], us_u[b], us_v[b], wx[b], wy[b], gx[b], gy[b], nx, ny, px, py)
+        t1 = now_ns()
+        prof[T_UPDATE] += t1 - t0
+        t0 = t1
         extrapolate_velocity(ub, vb, gx[b], gy[b], wx[b], wy[b], mark_u[b], mark_v[b], int(lq[Q_LAYERS]), nx, ny,
                              px)
+        t1 = now_ns()
+        prof[T_EXTRAPOLATE] += t1 - t0
+        t0 = t1
         fill_velocity_ghosts(ub, vb, us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
+        prof[T_UPDATE] += now_ns() - t0
         return it, res
     if do_body:
         nj[b], n_act = prepare_body(body_state[b], body_param, sx[b], sy[b], wx[b], wy[b], wxs, wys, us_u[b],
@@ -387,14 +460,25 @@ def project_member(b, ub, vb, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, met
         n_active[b] = n_act
         # a body sealing cells against a wall makes a closed box's system definite (J^T 1 != 0)
         sing = singular and body_mass[b, 5] < 1e-9
+    t1 = now_ns()
+    if do_body:
+        prof[T_BODY_COUPLE] += t1 - t0
+    t0 = t1
     bsum, _ = divergence_rhs(ub, vb, us_u[b], us_v[b], wx[b], wy[b], rhs[b], nx, ny)
+    t1 = now_ns()
+    prof[T_RHS] += t1 - t0
+    t0 = t1
     it, res = pcg_solve(q[b], rhs[b], r[b], z[b], p[b], ap[b], wx[b], wy[b], dinv[b], method, tol, max_iter, sing,
                         n_active[b], bsum, lvl_b[b], lvl_x[b], lvl_t[b], lvl_wx[b], lvl_wy[b], lvl_dinv[b], lnx, lny,
-                        coarse_inv[b], omega, sweeps, prec[b], px, py, jcell[b], jval[b], nj[b], body_minv[b])
+                        coarse_inv[b], omega, sweeps, prec[b], px, py, jcell[b], jval[b], nj[b], body_minv[b], prof)
+    t1 = now_ns()
+    prof[T_SOLVE] += t1 - t0
+    t0 = t1
     if do_body:
         finish_body(body_state[b], q[b], jcell[b], jval[b], nj[b], body_minv[b], body_mass[b], body_force[b],
                     body_dv[b], sx[b], sy[b], wx[b], wy[b], us_u[b], us_v[b], bbox[b],
                     buoyancy_g * dx * dx * body_mass[b, 1] / body_param[P_RATIO], dx, dt, nx, ny, px, py)
     subtract_gradient(ub, vb, q[b], us_u[b], us_v[b], wx[b], wy[b], nx, ny, px, py)
     fill_velocity_ghosts(ub, vb, us_u[b], us_v[b], kinds, tang[b], tmask[b], nx, ny)
+    prof[T_UPDATE] += now_ns() - t0
     return it, res
