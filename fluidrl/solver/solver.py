@@ -22,6 +22,7 @@ from fluidrl.solver.kernels import advection as ak
 from fluidrl.solver.kernels import boundary as bk
 from fluidrl.solver.kernels import liquid as lk
 from fluidrl.solver.kernels import pressure as pk
+from fluidrl.solver.kernels import records as kr
 from fluidrl.solver.kernels import rigid as rk
 from fluidrl.solver.kernels import step as sk
 from fluidrl.solver.kernels import timing as tk
@@ -95,6 +96,7 @@ class BatchSolver:
         self._allocate_body()
         self._allocate_liquid()
         self._fill_ghosts()
+        self._build_records()
         self._snapshot = self._batched_state(0)
 
     # arrays whose first axis is not the batch (static geometry, parameters), never reset
@@ -480,11 +482,6 @@ class BatchSolver:
         lk.classify(self._c[b], self._wx[b], self._wy[b], self._ox[b], self._oy[b], self._gx[b], self._gy[b],
                     self._dinv[b], self._q[b], self.config.liquid.theta_min, nx, ny)
 
-    def _liquid_args(self) -> tuple:
-        return (self.liquid, self._src, self._area_static, self._area, self._ox, self._oy, self._gx, self._gy,
-                self._mark_u, self._mark_v, self._dist, self._fixed, self._pin, self._jsave, self._drains,
-                self.liquid_stats, self._lq)
-
     def _setup_member(self, b: int) -> None:
         nx, ny = self.nx, self.ny
         pk.inverse_diagonal(self._wx[b], self._wy[b], self._dinv[b], nx, ny)
@@ -528,59 +525,88 @@ class BatchSolver:
             BlowUpError: non-finite fields or kinetic energy above ``config.blowup.max_kinetic_energy``
                 (the state is dumped to HDF5 first).
         """
-        cfg, pc, vc = self.config, self.config.pressure, self.config.viscosity
-        st = self.stages
+        cfg = self.config
         kernel = self._k(sk.step_batch)
-        nxu = self.nx if self.periodic_x else self.nx + 1
-        nyv = self.ny if self.periodic_y else self.ny + 1
+        carries_c = self._params.do_density
         for _ in range(n):
             check = (self.step_count + 1) % cfg.blowup.check_every == 0
             self._lq[lk.Q_REINIT] = float((self.step_count + 1) % cfg.liquid.reinit_every == 0)
-            kernel(self._u, self._v, self._u_new, self._v_new, self._u_tilde, self._v_tilde, self._u_hat,
-                   self._v_hat, self._u_min, self._u_max, self._v_min, self._v_max,
-                   self._c, self._c_new, self._c_hat, self._c_min, self._c_max, self._us_u, self._us_v,
-                   self._tang, self._tmask, self._tang_base, self._tmask_base, self.kinds,
-                   self._wx, self._wy, self._dinv, self._q, self._rhs, self._r, self._z, self._p, self._ap,
-                   self._lvl_b, self._lvl_x, self._lvl_t, self._lvl_wx, self._lvl_wy, self._lvl_dinv, self._lnx,
-                   self._lny, self._coarse_inv, self._prec, self._n_active,
-                   self._jet_side, self._jet_radius, self._jet_speed, self._jet_model, self._jet_depth,
-                   self._jet_tau, self._jet_emit, self.jet_position, self.jet_tilt, self.jet_on,
-                   self._visc_u, self._visc_v, self._zero_u, self._zero_v, self._zero_tang,
-                   "advect_density" in st or self.liquid, "pressure_gradient_before" in st, "jets" in st, "viscosity" in st,
-                   check, self._scheme, cfg.maccormack_clamp, self._method, pc.tol, pc.max_iter, self._singular,
-                   pc.mg_omega, pc.mg_sweeps, vc.nu * self.dt / self.dx**2, vc.theta, vc.tol, vc.max_iter,
-                   self.dt, self.dx, self.nx, self.ny, nxu, nyv,
-                   self.injected_energy, self.pressure_iterations, self.pressure_residual,
-                   self.viscosity_iterations, self.viscosity_residual, self.kinetic_energy, self.max_speed,
-                   self._finite, *self._body_args(),
-                   self._obs_kind, self._obs_geo, self._mirror, self._cpts, self.contact_impulse,
-                   self.contact_approach, self.contact_touched, self.body_substeps, *self._liquid_args(),
-                   self._prof)
+            kernel(self._fluid(), self._pressure, self._jets, self._body, self._liquid, self._books,
+                   self._params_by_check[check], self._prof)
             self._u, self._u_new = self._u_new, self._u
             self._v, self._v_new = self._v_new, self._v
-            if "advect_density" in st or self.liquid:
+            if carries_c:
                 self._c, self._c_new = self._c_new, self._c
+            self._swapped = not self._swapped
             self.step_count += 1
             self.time += self.dt
             if check:
                 self._check_blowup()
 
-    def _body_args(self) -> tuple:
-        fluid_g = self.config.gravity * self.dt if "fluid_gravity" in self.stages else 0.0
-        return (self.flow.body is not None, fluid_g, self._buoyancy_g, self.config.pressure.mic_tau,
-                self.body_state, self._body_param, self._sx, self._sy, self._wxs, self._wys, self._bbox,
-                self._jcell, self._jval, self._nj, self.body_mass, self._body_minv, self.body_force, self._body_dv)
+    def _fluid(self) -> kr.Fluid:
+        """The fluid record over the current buffers (``step`` swaps them; both records are built
+        once, since a record costs more to build than the kernel call costs to dispatch)."""
+        return self._fluid_records[self._swapped]
+
+    def _fluid_record(self) -> kr.Fluid:
+        return kr.Fluid(u=self._u, v=self._v, u_new=self._u_new, v_new=self._v_new, u_tilde=self._u_tilde,
+                        v_tilde=self._v_tilde, u_hat=self._u_hat, v_hat=self._v_hat, u_min=self._u_min,
+                        u_max=self._u_max, v_min=self._v_min, v_max=self._v_max, c=self._c, c_new=self._c_new,
+                        c_hat=self._c_hat, c_min=self._c_min, c_max=self._c_max, us_u=self._us_u, us_v=self._us_v,
+                        tang=self._tang, tmask=self._tmask, tang_base=self._tang_base, tmask_base=self._tmask_base,
+                        kinds=self.kinds, visc_u=self._visc_u, visc_v=self._visc_v, zero_u=self._zero_u,
+                        zero_v=self._zero_v, zero_tang=self._zero_tang)
+
+    def _build_records(self) -> None:
+        """The step kernels' records that do not change from step to step (kernels/records.py):
+        every array in them is allocated once and only ever written in place."""
+        cfg, pc, vc, st = self.config, self.config.pressure, self.config.viscosity, self.stages
+        first = self._fluid_record()
+        self._u, self._u_new, self._v, self._v_new = self._u_new, self._u, self._v_new, self._v
+        if "advect_density" in st or self.liquid:
+            self._c, self._c_new = self._c_new, self._c
+        self._fluid_records = {False: first, True: self._fluid_record()}
+        self._u, self._u_new, self._v, self._v_new = self._u_new, self._u, self._v_new, self._v
+        if "advect_density" in st or self.liquid:
+            self._c, self._c_new = self._c_new, self._c
+        self._swapped = False
+        self._pressure = kr.Pressure(wx=self._wx, wy=self._wy, dinv=self._dinv, q=self._q, rhs=self._rhs, r=self._r,
+                                     z=self._z, p=self._p, ap=self._ap, lvl_b=self._lvl_b, lvl_x=self._lvl_x,
+                                     lvl_t=self._lvl_t, lvl_wx=self._lvl_wx, lvl_wy=self._lvl_wy,
+                                     lvl_dinv=self._lvl_dinv, lnx=self._lnx, lny=self._lny, coarse_inv=self._coarse_inv,
+                                     prec=self._prec, n_active=self._n_active)
+        self._jets = kr.Jets(jet_side=self._jet_side, jet_radius=self._jet_radius, jet_speed=self._jet_speed,
+                             jet_model=self._jet_model, jet_depth=self._jet_depth, jet_tau=self._jet_tau,
+                             jet_emit=self._jet_emit, jet_pos=self.jet_position, jet_tilt=self.jet_tilt, jet_on=self.jet_on)
+        self._body = kr.Body(body_state=self.body_state, body_param=self._body_param, sx=self._sx, sy=self._sy,
+                             wxs=self._wxs, wys=self._wys, bbox=self._bbox, jcell=self._jcell, jval=self._jval, nj=self._nj,
+                             body_mass=self.body_mass, body_minv=self._body_minv, body_force=self.body_force,
+                             body_dv=self._body_dv, obs_kind=self._obs_kind, obs_geo=self._obs_geo, mirror=self._mirror,
+                             cpts=self._cpts, c_impulse=self.contact_impulse, c_approach=self.contact_approach,
+                             c_touched=self.contact_touched, n_sub=self.body_substeps)
+        self._liquid = kr.Liquid(src=self._src, area_static=self._area_static, area=self._area, ox=self._ox, oy=self._oy,
+                                 gx=self._gx, gy=self._gy, mark_u=self._mark_u, mark_v=self._mark_v, dist=self._dist,
+                                 fixed=self._fixed, pin=self._pin, jsave=self._jsave, drains=self._drains,
+                                 lstats=self.liquid_stats, lq=self._lq)
+        self._books = kr.Books(injected=self.injected_energy, p_iters=self.pressure_iterations,
+                               p_resid=self.pressure_residual, v_iters=self.viscosity_iterations,
+                               v_resid=self.viscosity_residual, kinetic=self.kinetic_energy, max_speed=self.max_speed,
+                               finite=self._finite)
+        self._params = kr.Params(
+            do_density="advect_density" in st or self.liquid, do_split="pressure_gradient_before" in st,
+            do_jets="jets" in st, do_viscosity="viscosity" in st, do_diagnostics=True,
+            do_body=self.flow.body is not None, do_liquid=self.liquid, scheme=self._scheme, clamp=cfg.maccormack_clamp,
+            method=self._method, tol=pc.tol, max_iter=pc.max_iter, singular=self._singular, omega=pc.mg_omega,
+            sweeps=pc.mg_sweeps, mic_tau=pc.mic_tau, visc_a=vc.nu * self.dt / self.dx**2, visc_theta=vc.theta,
+            visc_tol=vc.tol, visc_max_iter=vc.max_iter,
+            fluid_gravity=cfg.gravity * self.dt if "fluid_gravity" in st else 0.0, buoyancy_g=self._buoyancy_g,
+            dt=self.dt, dx=self.dx, nx=self.nx, ny=self.ny, nxu=self.nx if self.periodic_x else self.nx + 1,
+            nyv=self.ny if self.periodic_y else self.ny + 1)
+        self._params_by_check = {True: self._params, False: self._params._replace(do_diagnostics=False)}
 
     def _project(self) -> None:
-        pc = self.config.pressure
-        self._k(sk.project_batch)(self._u, self._v, self._us_u, self._us_v, self._wx, self._wy, self._dinv, self._q,
-                                  self._rhs, self._r, self._z, self._p, self._ap, self._method, pc.tol,
-                                  pc.max_iter, self._singular, self._n_active, self._lvl_b, self._lvl_x,
-                                  self._lvl_t, self._lvl_wx, self._lvl_wy, self._lvl_dinv, self._lnx, self._lny,
-                                  self._coarse_inv, pc.mg_omega, pc.mg_sweeps, self._prec, self.kinds,
-                                  self._tang, self._tmask, self.pressure_iterations, self.pressure_residual,
-                                  self.nx, self.ny, self.dx, self.dt, *(a for k, a in enumerate(self._body_args()) if k != 1),
-                                  self.liquid, self._c, *self._liquid_args()[1:], self._prof)
+        self._k(sk.project_batch)(self._fluid(), self._pressure, self._body, self._liquid, self._params,
+                                  self.pressure_iterations, self.pressure_residual, self._prof)
 
     def project(self) -> None:
         """Make the current velocity divergence-free (one projection, no time advance).

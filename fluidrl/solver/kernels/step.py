@@ -98,24 +98,12 @@ def fill_ghosts_batch(u, v, us_u, us_v, kinds, tang, tmask, nx, ny):
 
 
 @batch_kernel
-def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max, v_min, v_max,
-               c, c_new, c_hat, c_min, c_max, us_u, us_v, tang, tmask, tang_base, tmask_base, kinds,
-               wx, wy, dinv, q, rhs, r, z, p, ap,
-               lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv, prec, n_active,
-               jet_side, jet_radius, jet_speed, jet_model, jet_depth, jet_tau, jet_emit, jet_pos, jet_tilt,
-               jet_on, visc_u, visc_v, zero_u, zero_v, zero_tang,
-               do_density, do_split, do_jets, do_viscosity, do_diagnostics, scheme, clamp, method, tol,
-               max_iter, singular, omega, sweeps, visc_a, visc_theta, visc_tol, visc_max_iter,
-               dt, dx, nx, ny, nxu, nyv,
-               injected, p_iters, p_resid, v_iters, v_resid, kinetic, max_speed, finite,
-               do_body, fluid_gravity, buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox,
-               jcell, jval, nj, body_mass, body_minv, body_force, body_dv, obs_kind, obs_geo, mirror, cpts,
-               c_impulse, c_approach, c_touched, n_sub,
-               do_liquid, src, area_static, area, ox, oy, gx, gy, mark_u, mark_v, dist, fixed, pin, jsave, drains,
-               lstats, lq, prof):
+def step_batch(fluid, pressure, jets, body, liquid, books, params, prof):
     """One time step of every simulation, all stages in one parallel loop over the batch.
 
-    Reads (u, v, c) and writes the new state into (u_new, v_new, c_new) (the caller swaps them).
+    The arguments are the records of :mod:`fluidrl.solver.kernels.records`, read field by field
+    at the top (the stages below use the fields' names; the projection takes the records). Reads
+    (u, v, c) and writes the new state into (u_new, v_new, c_new) (the caller swaps them).
     Stage order: density (or level-set) advection by the old velocity, velocity advection (with the
     trapezoidal pressure split if do_split), jets, implicit viscosity, gravity on the fluid (if
     fluid_gravity > 0, m/s per step), the rigid body's predicted velocity (gravity, contacts),
@@ -125,6 +113,90 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
     visc_u / visc_v are (B, 4, ...) viscosity scratch shaped like u / v. prof (B, NT) accumulates
     each member's ns per stage (:mod:`fluidrl.solver.kernels.timing`).
     """
+    u = fluid.u
+    v = fluid.v
+    u_new = fluid.u_new
+    v_new = fluid.v_new
+    u_tilde = fluid.u_tilde
+    v_tilde = fluid.v_tilde
+    u_hat = fluid.u_hat
+    v_hat = fluid.v_hat
+    u_min = fluid.u_min
+    u_max = fluid.u_max
+    v_min = fluid.v_min
+    v_max = fluid.v_max
+    c = fluid.c
+    c_new = fluid.c_new
+    c_hat = fluid.c_hat
+    c_min = fluid.c_min
+    c_max = fluid.c_max
+    us_u = fluid.us_u
+    us_v = fluid.us_v
+    tang = fluid.tang
+    tmask = fluid.tmask
+    tang_base = fluid.tang_base
+    tmask_base = fluid.tmask_base
+    kinds = fluid.kinds
+    visc_u = fluid.visc_u
+    visc_v = fluid.visc_v
+    zero_u = fluid.zero_u
+    zero_v = fluid.zero_v
+    zero_tang = fluid.zero_tang
+    wx = pressure.wx
+    wy = pressure.wy
+    q = pressure.q
+    jet_side = jets.jet_side
+    jet_radius = jets.jet_radius
+    jet_speed = jets.jet_speed
+    jet_model = jets.jet_model
+    jet_depth = jets.jet_depth
+    jet_tau = jets.jet_tau
+    jet_emit = jets.jet_emit
+    jet_pos = jets.jet_pos
+    jet_tilt = jets.jet_tilt
+    jet_on = jets.jet_on
+    body_state = body.body_state
+    body_param = body.body_param
+    body_dv = body.body_dv
+    obs_kind = body.obs_kind
+    obs_geo = body.obs_geo
+    mirror = body.mirror
+    cpts = body.cpts
+    c_impulse = body.c_impulse
+    c_approach = body.c_approach
+    c_touched = body.c_touched
+    n_sub = body.n_sub
+    src = liquid.src
+    gx = liquid.gx
+    gy = liquid.gy
+    injected = books.injected
+    p_iters = books.p_iters
+    p_resid = books.p_resid
+    v_iters = books.v_iters
+    v_resid = books.v_resid
+    kinetic = books.kinetic
+    max_speed = books.max_speed
+    finite = books.finite
+    do_density = params.do_density
+    do_split = params.do_split
+    do_jets = params.do_jets
+    do_viscosity = params.do_viscosity
+    do_diagnostics = params.do_diagnostics
+    scheme = params.scheme
+    clamp = params.clamp
+    visc_a = params.visc_a
+    visc_theta = params.visc_theta
+    visc_tol = params.visc_tol
+    visc_max_iter = params.visc_max_iter
+    dt = params.dt
+    dx = params.dx
+    nx = params.nx
+    ny = params.ny
+    nxu = params.nxu
+    nyv = params.nyv
+    do_body = params.do_body
+    fluid_gravity = params.fluid_gravity
+    do_liquid = params.do_liquid
     width = nx * dx
     height = ny * dx
     px = kinds[0] == 2
@@ -258,13 +330,7 @@ def step_batch(u, v, u_new, v_new, u_tilde, v_tilde, u_hat, v_hat, u_min, u_max,
             pr[T_BODY_PREDICT] += now_ns() - t0
         # --- projection (coupled with the body when there is one)
         phi_now = c_new if do_density else c
-        it, res = project_member(b, un, vn, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, tol, max_iter,
-                                 singular, n_active, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny,
-                                 coarse_inv, omega, sweeps, prec, kinds, tang, tmask, nx, ny, dx, dt, do_body,
-                                 buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox, jcell, jval,
-                                 nj, body_mass, body_minv, body_force, body_dv,
-                                 do_liquid, True, phi_now, src, area_static, area, ox, oy, gx, gy,
-                                 mark_u, mark_v, dist, fixed, pin, jsave, drains, lstats, lq, pr)
+        it, res = project_member(b, un, vn, fluid, pressure, body, liquid, params, True, phi_now, pr)
         p_iters[b] = it
         p_resid[b] = res
         # --- the body moves (sub-stepped contacts); its new fractions are rasterised next step
@@ -328,34 +394,20 @@ def diagnostics_batch(u, v, wx, wy, dx, nxu, nyv, nx, kinetic, max_speed, finite
 
 
 @batch_kernel
-def project_batch(u, v, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, tol, max_iter, singular,
-                  n_active, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
-                  omega, sweeps, prec, kinds, tang, tmask, iters, resid, nx, ny, dx, dt,
-                  do_body, buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox,
-                  jcell, jval, nj, body_mass, body_minv, body_force, body_dv,
-                  do_liquid, phi, src, area_static, area, ox, oy, gx, gy, mark_u, mark_v, dist, fixed, pin, jsave,
-                  drains, lstats, lq, prof):
+def project_batch(fluid, pressure, body, liquid, params, iters, resid, prof):
     """Pressure projection of every simulation (coupled with its body, which does not move; a
     liquid's level set is not maintained here); iters[b], resid[b] report the PCG solve."""
+    u = fluid.u
+    v = fluid.v
+    phi = fluid.c
     for b in prange(u.shape[0]):
-        it, res = project_member(b, u[b], v[b], us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, tol, max_iter,
-                                 singular, n_active, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny,
-                                 coarse_inv, omega, sweeps, prec, kinds, tang, tmask, nx, ny, dx, dt, do_body,
-                                 buoyancy_g, mic_tau, body_state, body_param, sx, sy, wxs, wys, bbox, jcell, jval,
-                                 nj, body_mass, body_minv, body_force, body_dv,
-                                 do_liquid, False, phi, src, area_static, area, ox, oy, gx, gy, mark_u, mark_v, dist,
-                                 fixed, pin, jsave, drains, lstats, lq, prof[b])
+        it, res = project_member(b, u[b], v[b], fluid, pressure, body, liquid, params, False, phi, prof[b])
         iters[b] = it
         resid[b] = res
 
 
 @njit(fastmath=FASTMATH)
-def project_member(b, ub, vb, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, method, tol, max_iter, singular,
-                   n_active, lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv, omega, sweeps,
-                   prec, kinds, tang, tmask, nx, ny, dx, dt, do_body, buoyancy_g, mic_tau, body_state, body_param,
-                   sx, sy, wxs, wys, bbox, jcell, jval, nj, body_mass, body_minv, body_force, body_dv,
-                   do_liquid, maintain, phi, src, area_static, area, ox, oy, gx, gy, mark_u, mark_v, dist, fixed,
-                   pin, jsave, drains, lstats, lq, prof):
+def project_member(b, ub, vb, fluid, pressure, body, liquid, params, maintain, phi, prof):
     """The projection of batch member b (velocity ub, vb; the other arrays batched), coupled with
     its body when do_body: the body's geometry at its current position and predicted velocity,
     the PCG solve, V = V* + M^-1 J^T q, then the fluid update. Returns (iterations, residual).
@@ -366,6 +418,75 @@ def project_member(b, ub, vb, us_u, us_v, wx, wy, dinv, q, rhs, r, z, p, ap, met
     the body when lq[Q_PUSH_ONLY]), the update and the extrapolation of the velocity into the air.
     prof (NT,) is the member's row of stage times (:mod:`fluidrl.solver.kernels.timing`).
     """
+    us_u = fluid.us_u
+    us_v = fluid.us_v
+    kinds = fluid.kinds
+    tang = fluid.tang
+    tmask = fluid.tmask
+    wx = pressure.wx
+    wy = pressure.wy
+    dinv = pressure.dinv
+    q = pressure.q
+    rhs = pressure.rhs
+    r = pressure.r
+    z = pressure.z
+    p = pressure.p
+    ap = pressure.ap
+    n_active = pressure.n_active
+    lvl_b = pressure.lvl_b
+    lvl_x = pressure.lvl_x
+    lvl_t = pressure.lvl_t
+    lvl_wx = pressure.lvl_wx
+    lvl_wy = pressure.lvl_wy
+    lvl_dinv = pressure.lvl_dinv
+    lnx = pressure.lnx
+    lny = pressure.lny
+    coarse_inv = pressure.coarse_inv
+    prec = pressure.prec
+    body_state = body.body_state
+    body_param = body.body_param
+    sx = body.sx
+    sy = body.sy
+    wxs = body.wxs
+    wys = body.wys
+    bbox = body.bbox
+    jcell = body.jcell
+    jval = body.jval
+    nj = body.nj
+    body_mass = body.body_mass
+    body_minv = body.body_minv
+    body_force = body.body_force
+    body_dv = body.body_dv
+    src = liquid.src
+    area_static = liquid.area_static
+    area = liquid.area
+    ox = liquid.ox
+    oy = liquid.oy
+    gx = liquid.gx
+    gy = liquid.gy
+    mark_u = liquid.mark_u
+    mark_v = liquid.mark_v
+    dist = liquid.dist
+    fixed = liquid.fixed
+    pin = liquid.pin
+    jsave = liquid.jsave
+    drains = liquid.drains
+    lstats = liquid.lstats
+    lq = liquid.lq
+    method = params.method
+    tol = params.tol
+    max_iter = params.max_iter
+    singular = params.singular
+    omega = params.omega
+    sweeps = params.sweeps
+    nx = params.nx
+    ny = params.ny
+    dx = params.dx
+    dt = params.dt
+    do_body = params.do_body
+    buoyancy_g = params.buoyancy_g
+    mic_tau = params.mic_tau
+    do_liquid = params.do_liquid
     px = kinds[0] == 2
     py = kinds[2] == 2
     sing = singular
