@@ -206,11 +206,6 @@ def vcycle(lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
     prof[T_LEVEL + l] accumulates the ns spent on level l (:mod:`fluidrl.solver.kernels.timing`).
     """
     n_levels = lnx.shape[0]
-    # the damping factor in the levels' precision: a float64 omega would promote every float32
-    # sweep to float64 arithmetic (measured: 17 against 12 us a sweep at 160 x 96)
-    w = np.empty(1, lvl_dinv.dtype)
-    w[0] = omega
-    om = w[0]
     for l in range(n_levels - 1):
         t0 = now_ns()
         nx = lnx[l]
@@ -219,7 +214,7 @@ def vcycle(lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
         b = lvl_b[l]
         wx = lvl_wx[l]
         wy = lvl_wy[l]
-        _smooth(x, lvl_t[l], b, wx, wy, lvl_dinv[l], om, sweeps, lvl_x[l, :0], nx, ny, px, py)
+        _smooth(x, lvl_t[l], b, wx, wy, lvl_dinv[l], omega, sweeps, lvl_x[l, :0], nx, ny, px, py)
         # residual, restricted by summing the 4 children
         bc = lvl_b[l + 1]
         ncx = lnx[l + 1]
@@ -260,7 +255,7 @@ def vcycle(lvl_b, lvl_x, lvl_t, lvl_wx, lvl_wy, lvl_dinv, lnx, lny, coarse_inv,
         t0 = now_ns()
         nx = lnx[l]
         ny = lny[l]
-        _smooth(lvl_x[l], lvl_t[l], lvl_b[l], lvl_wx[l], lvl_wy[l], lvl_dinv[l], om, sweeps, lvl_x[l + 1],
+        _smooth(lvl_x[l], lvl_t[l], lvl_b[l], lvl_wx[l], lvl_wy[l], lvl_dinv[l], omega, sweeps, lvl_x[l + 1],
                 nx, ny, px, py)
         prof[T_LEVEL + l] += now_ns() - t0
 
