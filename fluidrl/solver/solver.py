@@ -84,6 +84,7 @@ class BatchSolver:
         self.step_count = 0
         self.time = 0.0
         self._parallel = batch > 1 and config.threads != 1
+        self._kernels = {}
         if config.threads > 0:
             numba.set_num_threads(min(config.threads, numba.config.NUMBA_NUM_THREADS))
         self.kinds = np.array([_KIND_CODES[getattr(flow, s).kind] for s in SIDES], dtype=np.int64)
@@ -511,12 +512,17 @@ class BatchSolver:
     # ------------------------------------------------------------------------------------------
     # stepping
     # ------------------------------------------------------------------------------------------
-    def _k(self, kernel):
-        return kernel.parallel if self._parallel else kernel.serial
+    def _k(self, kernel, *args):
+        """This solver's build of a batch kernel (parallel or serial) for these arguments; the
+        first call makes both builds together (:class:`~fluidrl.solver.kernels.step.BatchKernel`)."""
+        got = self._kernels.get(kernel.__name__)
+        if got is None:
+            got = self._kernels[kernel.__name__] = kernel.build(self._parallel, *args)
+        return got
 
     def _fill_ghosts(self) -> None:
-        self._k(sk.fill_ghosts_batch)(self._u, self._v, self._us_u, self._us_v, self.kinds,
-                                      self._tang, self._tmask, self.nx, self.ny)
+        args = (self._u, self._v, self._us_u, self._us_v, self.kinds, self._tang, self._tmask, self.nx, self.ny)
+        self._k(sk.fill_ghosts_batch, *args)(*args)
 
     def step(self, n: int = 1) -> None:
         """Advance every simulation by n time steps of dt (one batched kernel call per step).
@@ -526,7 +532,8 @@ class BatchSolver:
                 (the state is dumped to HDF5 first).
         """
         cfg = self.config
-        kernel = self._k(sk.step_batch)
+        kernel = self._k(sk.step_batch, self._fluid(), self._pressure, self._jets, self._body, self._liquid,
+                         self._books, self._params, self._prof)
         carries_c = self._params.do_density
         for _ in range(n):
             check = (self.step_count + 1) % cfg.blowup.check_every == 0
@@ -605,8 +612,9 @@ class BatchSolver:
         self._params_by_check = {True: self._params, False: self._params._replace(do_diagnostics=False)}
 
     def _project(self) -> None:
-        self._k(sk.project_batch)(self._fluid(), self._pressure, self._body, self._liquid, self._params,
-                                  self.pressure_iterations, self.pressure_residual, self._prof)
+        args = (self._fluid(), self._pressure, self._body, self._liquid, self._params, self.pressure_iterations,
+                self.pressure_residual, self._prof)
+        self._k(sk.project_batch, *args)(*args)
 
     def project(self) -> None:
         """Make the current velocity divergence-free (one projection, no time advance).
@@ -640,8 +648,9 @@ class BatchSolver:
         """Refresh ``kinetic_energy``, ``max_speed`` (and the finite flags)."""
         nxu = self.nx if self.periodic_x else self.nx + 1
         nyv = self.ny if self.periodic_y else self.ny + 1
-        self._k(sk.diagnostics_batch)(self._u, self._v, self._wx, self._wy, self.dx, nxu, nyv, self.nx,
-                                      self.kinetic_energy, self.max_speed, self._finite, self.liquid, self._gx, self._gy)
+        args = (self._u, self._v, self._wx, self._wy, self.dx, nxu, nyv, self.nx, self.kinetic_energy, self.max_speed,
+                self._finite, self.liquid, self._gx, self._gy)
+        self._k(sk.diagnostics_batch, *args)(*args)
 
     def _check_blowup(self) -> None:
         bound = self.config.blowup.max_kinetic_energy

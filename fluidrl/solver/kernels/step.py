@@ -9,6 +9,7 @@ builds both from the same Python source.
 
 import types
 
+import numba
 import numpy as np
 from numba import njit, prange
 
@@ -73,7 +74,14 @@ from fluidrl.solver.kernels.viscosity import diffuse_implicit
 
 
 class BatchKernel:
-    """A stage kernel compiled serially and in parallel over the batch (lazily, cached on disk)."""
+    """A stage kernel compiled serially and in parallel over the batch (lazily, cached on disk).
+
+    :meth:`build` compiles (or loads) both builds for an argument signature together. A kernel
+    compiled in the running process and the same kernel loaded from the cache round differently
+    (1e-13 in the pressure after one step, measured), so a serial build loaded from a cache that
+    another process wrote and a parallel build compiled here would not match bit for bit; built as
+    a pair, both come from the same compilation or both from the cache.
+    """
 
     def __init__(self, fn):
         self.serial = njit(cache=True, fastmath=FASTMATH)(fn)
@@ -84,6 +92,17 @@ class BatchKernel:
         self.parallel = njit(cache=True, fastmath=FASTMATH, parallel=True)(twin)
         self.__doc__ = fn.__doc__
         self.__name__ = fn.__name__
+        self._built = set()
+
+    def build(self, parallel: bool, *args):
+        """The parallel or the serial build for these arguments, both builds compiled (or loaded)
+        together the first time this signature is seen."""
+        sig = tuple(numba.typeof(a) for a in args)
+        if sig not in self._built:
+            self.serial.compile(sig)
+            self.parallel.compile(sig)
+            self._built.add(sig)
+        return self.parallel if parallel else self.serial
 
 
 def batch_kernel(fn):
