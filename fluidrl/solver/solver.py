@@ -569,13 +569,10 @@ class BatchSolver:
         every array in them is allocated once and only ever written in place."""
         cfg, pc, vc, st = self.config, self.config.pressure, self.config.viscosity, self.stages
         first = self._fluid_record()
-        self._u, self._u_new, self._v, self._v_new = self._u_new, self._u, self._v_new, self._v
+        swapped = first._replace(u=first.u_new, u_new=first.u, v=first.v_new, v_new=first.v)
         if "advect_density" in st or self.liquid:
-            self._c, self._c_new = self._c_new, self._c
-        self._fluid_records = {False: first, True: self._fluid_record()}
-        self._u, self._u_new, self._v, self._v_new = self._u_new, self._u, self._v_new, self._v
-        if "advect_density" in st or self.liquid:
-            self._c, self._c_new = self._c_new, self._c
+            swapped = swapped._replace(c=first.c_new, c_new=first.c)
+        self._fluid_records = {False: first, True: swapped}
         self._swapped = False
         self._pressure = kr.Pressure(wx=self._wx, wy=self._wy, dinv=self._dinv, q=self._q, rhs=self._rhs, r=self._r,
                                      z=self._z, p=self._p, ap=self._ap, lvl_b=self._lvl_b, lvl_x=self._lvl_x,
