@@ -19,6 +19,7 @@ bench:
     - smoke_body          # two-way coupled ball and cross: trajectory error, env-steps/s, adaptive-grid estimate
     - viscosity           # the viscous term's run time against error on the smoke balance scene (ball trajectory, jet profile)
     - liquid              # dam break run time against error per level-set scheme, liquid+ball/cross env-steps/s, volume books
+    - jet_delivery        # each jet model's centreline speed and momentum flux against the configured speed (smoke, liquid)
     - profile             # ms a step by stage (advection, jets, body, level set, solve by multigrid level, ...) on each scene type
     - scenes              # env-steps/s of each scene's vector env; full mode: random vs scripted over scene_episodes seeded episodes
     - train               # one training iteration's wall time by phase (simulation, policy, autoencoder, TRPO, logging) per network

@@ -140,11 +140,32 @@ def test_seeded_runs_are_identical(game: str) -> None:
         np.testing.assert_array_equal(a, b)
 
 
-def test_serve_alternates_sides_by_seed() -> None:
-    sc = make_scene("ballgame_winwin", ["solver.threads=1"], batch=8)
+@pytest.mark.parametrize("game", GAMES)
+def test_serve_alternates_sides_by_seed(game: str) -> None:
+    """Even seeds: the left player serves; odd seeds: the right one, from the mirror image."""
+    sc = make_scene(game, ["solver.threads=1"], batch=8)
     sc.reset(seeds=list(range(8)))
     left = sc.sim.body_state[:, 0] < sc.width / 2
-    assert 0 < left.sum() < 8
+    assert left.tolist() == [True, False] * 4
+    assert sc.server.tolist() == [0, 1] * 4
+    # unseeded episodes (the training env's resets) draw the side
+    sc.reset(seeds=[None] * 8)
+    assert set(sc.server.tolist()) <= {0, 1}
+
+
+def test_zerosum_serve_is_tossed_up_from_the_servers_half() -> None:
+    """The zero-sum serve leaves the server's half upwards inside the configured toss, mirrored
+    for the right server, and stays in the air >= 1 s under no jets (free flight: y0 + vy t - g t^2 / 2)."""
+    sc = make_scene("ballgame_zerosum", ["solver.threads=1"], batch=4)
+    sc.reset(seeds=list(range(4)))
+    vx0, vx1, vy0, vy1 = sc.config.toss
+    st = sc.sim.body_state
+    assert ((st[:, 4] >= vy0) & (st[:, 4] <= vy1)).all()
+    sign = np.where(sc.server == 0, 1.0, -1.0)
+    assert ((sign * st[:, 3] >= vx0 - 1e-12) & (sign * st[:, 3] <= vx1 + 1e-12)).all()
+    y0, vy, g, r = st[:, 1], st[:, 4], 9.81, sc.config.body.radius
+    t_floor = (vy + np.sqrt(vy * vy + 2.0 * g * (y0 - r))) / g
+    assert (t_floor >= 1.0).all(), t_floor
 
 
 @functools.cache

@@ -197,7 +197,7 @@ def _scene_names() -> list[str]:
 
 def test_the_stability_limit_is_twice_the_fastest_shipped_scene() -> None:
     """fluidrl.solver.config.SHIPPED_CFL is the largest u dt / dx of conf/scene/ (the fastest jet
-    or initial body speed), so the stress tests at TESTED_CFL cover twice every shipped scene."""
+    or initial body speed), and the stress tests at TESTED_CFL cover at least twice every shipped scene."""
     from fluidrl.solver.config import SHIPPED_CFL, TESTED_CFL
 
     cfls = {}
@@ -208,7 +208,7 @@ def test_the_stability_limit_is_twice_the_fastest_shipped_scene() -> None:
         fastest = max([jet.speed for jet in scene.jets] + [scene.init_speed])
         cfls[name] = fastest * solver.dt / solver.dx
     assert max(cfls.values()) == pytest.approx(SHIPPED_CFL), cfls
-    assert TESTED_CFL == 2.0 * SHIPPED_CFL
+    assert TESTED_CFL >= 2.0 * SHIPPED_CFL
 
 
 @pytest.mark.parametrize("name", ["balance_smoke_cross", "balance_liquid_cross", "ballgame_winwin", "music",

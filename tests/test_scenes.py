@@ -61,6 +61,22 @@ def test_jet_stops_at_its_bounds_without_winding_up() -> None:
     assert over[0, 0, 1] == pytest.approx(20.0 * dt)
 
 
+def test_jet_on_a_whole_periodic_side_wraps_at_the_seam() -> None:
+    """A track spanning a periodic floor wraps (no stop, the rate kept); one that does not
+    span it, or on a wall-bounded floor, stops as before."""
+    track = JetTrack(track=[0.0, 5.0], accel_max=20.0)
+    wrap = JetLimits.of([track], {"bottom": 5.0})
+    assert wrap.wrap.tolist() == [True]
+    assert JetLimits.of([track]).wrap.tolist() == [False]
+    assert JetLimits.of([JetTrack(track=[0.0, 4.0])], {"bottom": 5.0}).wrap.tolist() == [False]
+    dt = 0.02
+    state = np.array([[[4.99, 2.0, 0.0, 0.0]]])
+    new, _ = advance_jets(state, np.zeros((1, 1, 3)), wrap, dt)
+    assert new[0, 0, 0] == pytest.approx(4.99 + 2.0 * dt - 5.0, abs=1e-12) and new[0, 0, 1] == 2.0
+    back, _ = advance_jets(np.array([[[0.01, -2.0, 0.0, 0.0]]]), np.zeros((1, 1, 3)), wrap, dt)
+    assert back[0, 0, 0] == pytest.approx(5.0 + 0.01 - 2.0 * dt, abs=1e-12) and back[0, 0, 1] == -2.0
+
+
 # ------------------------------------------------------------------------------------------------
 # Eq. 5 on constructed states
 # ------------------------------------------------------------------------------------------------

@@ -190,3 +190,22 @@ def test_stability_at_large_cfl_with_jets_at_full_speed(top, speed, cfl, steps):
     assert np.all(np.isfinite(energies)) and max(energies) <= e0 + injected
     if cfl <= 5.0:
         assert increases.max() <= 1e-12 * energies[0], increases.max()
+
+
+# ----------------------------------------------------------------------------------------------
+# 10. jet delivery: a free liquid jet keeps its exit speed, less what gravity takes (Bernoulli)
+# ----------------------------------------------------------------------------------------------
+def test_liquid_inflow_jet_delivers_its_speed_as_bernoulli_says():
+    """A vertical liquid jet of the inflow model, 13 m/s at 80 x 48: its centreline speed at
+    0.3, 0.5 and 1 m equals Bernoulli's sqrt(U^2 - 2 g h) for a free jet (any fluid-mechanics
+    text, e.g. F. M. White, Fluid Mechanics, free jets), within 3 %: the jet is ~4 cells wide and
+    stays inside its potential core (~5-6 widths, 1.2-1.4 m), where mixing does not yet slow the
+    axis; the 3 % are what first-order numerical diffusion of a 4-cell profile can take over a
+    metre's advection (measured: within 0.8 % at 80 x 48 and 160 x 96). The wind template, by contrast, delivers 0.5-0.9 U
+    (the bench case jet_delivery), which is why the water games use this model."""
+    from fluidrl.bench.cases import jet_delivery
+
+    base = SolverConfig(nx=80, ny=48, width=5.0, height=3.0, dt=0.02, threads=1)
+    out = jet_delivery(base, "liquid", "inflow", speed=13.0)
+    for h, ratio in zip(out["heights"], out["axis"]):
+        assert abs(ratio - 1.0) < 0.03, (h, out)

@@ -23,7 +23,9 @@ scene:
       start: 1.25
       tilt_max: 60.0          # beta_max, degrees (Table 2)
       radius: 0.12            # r_jet, m (Table 2)
-      speed: 13.0             # m/s; not in the paper: the liquid balance scenes' value (an always-on liquid jet holds the ball at 1.8-1.95 m, above the win-win board; 11 m/s: 1.45 m)
+      model: inflow           # not in the paper: the spout's boundary faces carry the jet velocity, so the liquid leaves at the
+                              # configured speed (the wind template's column left at ~0.6-0.9 U; bench case jet_delivery)
+      speed: 13.0             # m/s; not in the paper: the speed of the scripted pair's most crossings (10-13 m/s searched)
       accel_max: 20.0         # m/s^2 at action 1; not in the paper: as the balance scene (crosses its half in ~0.7 s)
       tilt_accel_max: 1200.0  # degrees/s^2 at action 1; not in the paper: as the balance scene
     - side: bottom
@@ -31,6 +33,7 @@ scene:
       start: 3.75
       tilt_max: 60.0
       radius: 0.12
+      model: inflow
       speed: 13.0
       accel_max: 20.0
       tilt_accel_max: 1200.0

@@ -16,7 +16,7 @@ scene:
   steps: 500                  # N (Table 2)
   board_height: 2.0           # HB = 2W/5 (Table 3)
   board_thickness: 0.1        # m; not in the paper: about 3 cells, so the solver resolves the board
-  serve_both_sides: true      # not in the paper: each player serves half of the episodes (init_box is the left half's)
+  serve_both_sides: true      # not in the paper: the players serve in turn (odd seeds: the right player; init_box and toss are the left's)
   body:
     mirror_sides: [top]       # the ceiling mirrors the ball's vertical velocity (Section 5.2)
   jets:
@@ -25,7 +25,9 @@ scene:
       start: 1.5
       tilt_max: 60.0          # beta_max, degrees (Table 2)
       radius: 0.12            # r_jet, m (Table 2)
-      speed: 13.0             # m/s; not in the paper: the liquid balance scenes' value (smoke variant: 11)
+      model: inflow           # not in the paper: the spout's boundary faces carry the jet velocity, so the liquid leaves at the
+                              # configured speed (the wind template's column left at ~0.6-0.9 U; bench case jet_delivery)
+      speed: 11.0             # m/s; not in the paper: the speed of the scripted pair's longest rallies (8-13 m/s searched)
       accel_max: 20.0         # m/s^2 at action 1; not in the paper: as the balance scene
       tilt_accel_max: 1200.0  # degrees/s^2 at action 1; not in the paper: as the balance scene
     - side: right             # x^2_jet = W (Table 3)
@@ -33,10 +35,15 @@ scene:
       start: 1.5
       tilt_max: 60.0
       radius: 0.12
-      speed: 13.0
+      model: inflow
+      speed: 11.0
       accel_max: 20.0
       tilt_accel_max: 1200.0
-  init_box: [0.8, 1.7, 2.2, 2.6]  # m; not in the paper: a serve, dropped at rest above one half between the board top (2 m) and the ceiling
+  init_box: [0.8, 1.7, 0.9, 1.1]  # m; not in the paper: the serve is tossed from low on the server's half ...
+  toss: [-0.2, 0.2, 4.8, 5.2]     # ... upwards at 4.8-5.2 m/s (not in the paper): it tops out at 2.1-2.5 m, over the
+                                  # board, and stays in the air 1.1-1.2 s; a ball dropped at rest from over the board
+                                  # reached the floor in 0.63-0.69 s, before the server's jet (0.4-0.6 s to reach it)
+                                  # could lift it, so the receiver won every point whatever either player did
   init_speed: 0.0
   jet_jitter: 0.3             # m; not in the paper: the jets do not all start at one height
   liquid_depth: 0.2           # m, liquid only; not in the paper: a shallow pool the ball sinks through to the floor

@@ -28,21 +28,24 @@ scene:
   fixed_sheet: false          # common random numbers (the paper fixes the sheet after the first iteration): the
                               # trainer sets true; false here so that seeded evaluations play different sheets
   sheet_seed: 0               # seed of the fixed sheet
-  pad_y: [2.2, 2.5]           # [bottom, top] of the pads, m; not in the paper: boxes hanging 0.5 m below the 3 m ceiling
-                              # (0.3 m = ~10 cells thick), so a throw from the carry height (~1.2 m) reaches them with
-                              # margin (the jet tops out at ~2.65 m ball centre; under pads at 2.8 m hits were rare)
+  pad_y: [2.6, 3.0]           # [bottom, top] of the pads, m; not in the paper: boxes on the 3 m ceiling, 0.4 m (~6 cells
+                              # at 80 x 48) thick so the solver resolves them; the inflow jet at 14 m/s lifts the ball
+                              # to a ball centre of 2.65 m, above the pads' underside less the ball's radius (2.35 m)
   pad_gap: 0.1                # m between pads; not in the paper: narrower than the ball (0.5 m), so the pads are a ceiling
   liquid_depth: 0.3           # initial pool, m; not in the paper: as in the liquid balance scenes
   drains:                     # not in the paper: one floor drain (periodic x: the bench's liquid_jet_flow), so the
     - {x0: 0.0, y0: 0.0, x1: 0.6, y1: 0.07, name: drain}  # jet cannot fill the tank in 10 s
   jets:
     - side: bottom
-      track: [0.0, 5.0]       # [a_jet, b_jet] = [0, W] (Table 2), clamped as F_1 is; the spout wraps across the seam
+      track: [0.0, 5.0]       # [a_jet, b_jet] = [0, W] (Table 2); not in the paper: the position wraps at the seam
+                              # (F_1 clamps it), since on the cylinder the seam is no wall
       start: 2.5
       tilt_max: 60.0          # beta_max, degrees (Table 2)
       radius: 0.12            # r_jet, m (Table 2)
-      speed: 18.0             # m/s; not in the paper: the slowest that lifts the ball (ratio 1.2) from ~1.2 m to the
-                              # pads under the 3 m ceiling (measured: 15 m/s tops out at 2.54 m, 18 m/s reaches 2.65 m)
+      model: inflow           # not in the paper: the spout's boundary faces carry the jet velocity, so the liquid leaves at the
+                              # configured speed (the wind template's column left at ~0.6-0.9 U; bench case jet_delivery)
+      speed: 14.0             # m/s; not in the paper: the slowest of 10-16 m/s whose jet, on under the ball, lifted it
+                              # to the pads at the ceiling on 4 of 4 seeded starts (12 m/s: 2 of 4)
       accel_max: 80.0         # m/s^2 at action 1; not in the paper: the jet pushes the ball away from its axis
                               # (~13 m/s per m of offset per bounce), so steering needs the spout placed to ~1 cm
                               # while the ball moves at 1-2 m/s; at 20 m/s^2 the spout lagged and the ball drifted
@@ -53,4 +56,4 @@ scene:
 
 solver:
   liquid:
-    extrapolation_layers: 13  # >= jet speed dt / dx + 1 = 18 * 0.02 * 32 + 1 = 12.5
+    extrapolation_layers: 10  # >= jet speed dt / dx + 1 = 14 * 0.02 * 32 + 1 = 10.0

@@ -342,3 +342,68 @@ def dam_break(base: SolverConfig, cells: int, a: float = 0.25, t_scaled=(1.0, 1.
     return {"cells": cells, "fronts": fronts, "speeds": speeds.tolist(), "ritter_bound": 2.0 * math.sqrt(g * h0),
             "level_set_drift": float(st[4] / v0), "volume_error": float(sim.liquid_volume()[0] / v0 - 1.0),
             "seconds": seconds, "steps": sim.step_count}
+
+
+# ----------------------------------------------------------------------------------------------
+# 10. jet delivery: what a jet's flow carries against its configured speed
+# ----------------------------------------------------------------------------------------------
+JET_HEIGHTS = (0.3, 0.5, 1.0)
+"""Heights above the spout (m) where the jet delivery case measures."""
+
+
+def jet_delivery(base: SolverConfig, fluid: str, model: str, speed: float = 13.0, t_end: float = 1.5,
+                 average: float = 0.5, heights=JET_HEIGHTS, closed: bool = True):
+    """Validation case 10: a vertical floor jet (r_jet 0.12 m, at x = 2.5 m of the 5 m x 3 m box)
+    fires from t = 0; over the last ``average`` s before ``t_end`` the vertical velocity is
+    averaged, and at each height h it returns the centreline speed and the momentum flux
+    M = integral of v |v| dx over the row (liquid cells only), against the ideal: a free jet
+    keeps its exit speed U along its core (plane-jet potential core ~5-6 widths, 1.2-1.4 m here)
+    and, under gravity (the liquid), slows as Bernoulli says, v(h) = sqrt(U^2 - 2 g h);
+    M_ideal = v(h)^2 2 r_jet (the core's flux, per unit density and depth).
+
+    ``closed``: a smoke box with walls all round (the balance and game scenes); otherwise its
+    ceiling is open (an inflow jet into a closed box of smoke has no divergence-free solution).
+    A liquid always has a pool of 0.2 m and the game scenes' drains.
+
+    Returns dict(axis (per height, v / v_ideal), flux (M / M_ideal), ideal (v_ideal / U), seconds).
+    """
+    if fluid == "liquid":
+        # the velocity extrapolated into the air must reach as far as the liquid moves in a step
+        layers = max(base.liquid.extrapolation_layers, math.ceil(speed * base.dt * base.nx / base.width) + 1)
+        cfg = liquid_config(base, liquid=dataclasses.replace(base.liquid, extrapolation_layers=layers))
+        flow = FlowSpec(jets=[JetSpec(side="bottom", radius=0.12, speed=speed, model=model)],
+                        liquid=LiquidSpec(depth=0.2, drains=[Box(0.0, 0.0, 0.4, 0.07), Box(4.6, 0.0, 5.0, 0.07)]),
+                        name="jet_delivery")
+        g = cfg.gravity
+    else:
+        cfg = base
+        flow = FlowSpec(top=Boundary(kind="wall" if closed else "open"),
+                        jets=[JetSpec(side="bottom", radius=0.12, speed=speed, model=model)], name="jet_delivery")
+        g = 0.0
+    sim = BatchSolver(cfg, flow, 1)
+    x0 = 0.5 * cfg.width
+    sim.jet_position[:] = x0
+    sim.jet_on[:] = 1.0
+    dx = cfg.width / cfg.nx
+    n_avg = max(1, round(average / cfg.dt))
+    n = round(t_end / cfg.dt)
+    rows = [round(h / dx) for h in heights]
+    v_sum = np.zeros((len(rows), cfg.nx))
+    m_sum = np.zeros(len(rows))
+    xs = (np.arange(cfg.nx) + 0.5) * dx
+    axis = int(np.argmin(np.abs(xs - x0)))
+    t0 = time.perf_counter()
+    for k in range(n):
+        sim.step(1)
+        if k >= n - n_avg:
+            v = sim.v[0]
+            frac = sim.liquid_fraction()[0] if flow.liquid is not None else None
+            for r, j in enumerate(rows):
+                f = 1.0 if frac is None else 0.5 * (frac[min(j, cfg.ny - 1)] + frac[max(j - 1, 0)])
+                v_sum[r] += v[j]
+                m_sum[r] += float(np.sum(f * v[j] * np.abs(v[j])) * dx)
+    seconds = time.perf_counter() - t0
+    ideal = [math.sqrt(max(speed * speed - 2.0 * g * h, 0.0)) for h in heights]
+    return {"axis": [float(v_sum[r, axis] / n_avg / ideal[r]) for r in range(len(rows))],
+            "flux": [float(m_sum[r] / n_avg / (ideal[r] ** 2 * 0.24)) for r in range(len(rows))],
+            "ideal": [v / speed for v in ideal], "heights": list(heights), "seconds": seconds}

@@ -15,7 +15,7 @@ from fluidrl.solver.spec import BodySpec
 
 BENCH_MODES = ("quick", "full")
 BENCH_CASES = ("taylor_green", "cavity_re100", "cavity_re400", "smoke_jet", "smoke_body", "viscosity", "liquid",
-               "profile", "scenes", "train", "shallow_water", "learn")
+               "jet_delivery", "profile", "scenes", "train", "shallow_water", "learn")
 DEFAULT_CASES = BENCH_CASES[:-2]
 """What ``fluidrl bench`` runs by default; shallow_water (minutes on one core at 160 x 96) and learn
 (training runs: tens of minutes a seed) are asked for by name: ``fluidrl bench bench.cases=[learn]``."""

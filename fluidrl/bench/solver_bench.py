@@ -126,6 +126,11 @@ def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path, scenes: dict
             if bench.plot:
                 viscosity_plot(results["cases"][case], output_dir / "bench_viscosity.png")
             continue
+        if case == "jet_delivery":
+            from fluidrl.bench.jet_bench import case_jet_delivery
+
+            results["cases"][case] = case_jet_delivery(bench, solver, full)
+            continue
         if case == "profile":
             from fluidrl.bench.profile_bench import case_profile
 
@@ -499,6 +504,11 @@ def _print_table(results: dict) -> None:
 
             console.print(viscosity_table(res))
             continue
+        if case == "jet_delivery":
+            from fluidrl.bench.jet_bench import jet_table
+
+            console.print(jet_table(res))
+            continue
         if case == "profile":
             from fluidrl.bench.profile_bench import profile_table
 
@@ -561,7 +571,7 @@ def _plot(results: dict, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    results = {**results, "cases": {k: v for k, v in results["cases"].items() if k not in ("scenes", "train", "shallow_water", "profile", "viscosity", "learn")}}
+    results = {**results, "cases": {k: v for k, v in results["cases"].items() if k not in ("scenes", "train", "shallow_water", "profile", "viscosity", "learn", "jet_delivery")}}
     if not results["cases"]:
         return
     n = len(results["cases"])

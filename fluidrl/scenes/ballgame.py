@@ -43,8 +43,12 @@ class BallGameConfig(SceneConfig):
     board_thickness: float = 0.1
     """The guard-board's thickness, m (not in the paper: about 3 cells, so the solver resolves it)."""
     serve_both_sides: bool = True
-    """With probability 1/2 an episode starts from the mirror image of the drawn initial state
-    (``init_box`` describes the left half), so each player serves half of the episodes."""
+    """Each player serves half of the episodes: an episode starts from the mirror image of the
+    drawn initial state (``init_box`` and ``toss`` describe the left player's serve) when its seed
+    is odd (serves alternate over seeded episodes), or with probability 1/2 when it has no seed."""
+    toss: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0])
+    """[vx_lo, vx_hi, vy_lo, vy_hi]: the serve's initial velocity is uniform in this box, m/s, in
+    the left server's frame (added to ``init_speed``'s); zeros drop the ball at rest."""
 
     def validate(self, width: float, height: float) -> None:
         super().validate(width, height)
@@ -52,6 +56,9 @@ class BallGameConfig(SceneConfig):
         _check(0.0 < self.board_height < height, "scene.board_height", f"in (0, {height:g}) m", self.board_height)
         _check(0.0 < self.board_thickness < 0.5 * width, "scene.board_thickness", f"in (0, {0.5 * width:g}) m",
                self.board_thickness)
+        t = self.toss
+        _check(len(t) == 4 and t[0] <= t[1] and t[2] <= t[3], "scene.toss",
+               "[vx_lo, vx_hi, vy_lo, vy_hi] with lo <= hi, m/s", t)
 
 
 def _floor_jets() -> list[JetTrack]:
@@ -160,10 +167,26 @@ class ZeroSumScript:
     """m: the height the jet waits at."""
     wn: float = 12.0
     zeta: float = 0.9
+    y_lift: float = 0.0
+    """m: below this height the ball is lifted rather than pushed over: the jet prefers the steeper
+    ``tilt_lift`` and aims ``lift_offset`` below the ball's centre (0: no lift phase)."""
+    tilt_lift: float = 0.8
+    lift_offset: float = -0.2
+    vy_fire: float = 100.0
+    """m/s: fire only while the ball rises slower than this (a rising ball needs no push)."""
 
 
-SCRIPTS = {("winwin", "smoke"): WinWinScript(), ("winwin", "liquid"): WinWinScript(),
-           ("zerosum", "smoke"): ZeroSumScript(), ("zerosum", "liquid"): ZeroSumScript()}
+# the water win-win game's gains: the best of a random search (30 draws over the gains and jet speeds
+# 10-13 m/s, seeds 100-109, 80 x 48) for the inflow jet, at 13 m/s
+WATER_WINWIN = WinWinScript(vx_target=0.478, y_low=1.419, y_slope=0.59, k_vy=0.343, x_near=1.617, tilt_near=0.172,
+                            k_v=-0.126, c_v=0.047)
+
+# the water zero-sum game's: the best rally of a random search (50 draws over the gains and jet
+# speeds 8-13 m/s, seeds 100-109, 80 x 48) for the inflow jet and the tossed serve, at 11 m/s
+WATER_ZEROSUM = ZeroSumScript(tilt=0.222, aim_offset=-0.08, lead=0.111, reach=1.849, home=1.109, wn=11.757)
+
+SCRIPTS = {("winwin", "smoke"): WinWinScript(), ("winwin", "liquid"): WATER_WINWIN,
+           ("zerosum", "smoke"): ZeroSumScript(), ("zerosum", "liquid"): WATER_ZEROSUM}
 
 
 def _pd(target, pos, rate, wn, zeta, limit, target_rate=0.0):
@@ -180,6 +203,9 @@ class BallGameScene(TwoPlayerScene):
         self.mid = 0.5 * self.width
         self._prev_x = self.sim.body_state[:, 0].copy()
         self.crossings = np.zeros(batch, dtype=np.int64)
+        self.server = np.zeros(batch, dtype=np.int64)
+        """(B,) who served the episode: 0 left, 1 right."""
+        self._serve_parity = np.full(batch, -1, dtype=np.int64)
         self.script = SCRIPTS[(config.kind, config.fluid)]
 
     @classmethod
@@ -187,14 +213,31 @@ class BallGameScene(TwoPlayerScene):
         half = 0.5 * config.board_thickness
         return [Box(0.5 * width - half, 0.0, 0.5 * width + half, config.board_height, name="board")]
 
+    def reset(self, members=None, seeds=None) -> None:
+        idx = np.arange(self.batch) if members is None else np.atleast_1d(np.asarray(members, dtype=np.int64))
+        given = [None] * len(idx) if seeds is None else list(seeds)
+        # the serving side of a seeded episode is its seed's parity, so seeds 0..n-1 alternate
+        self._serve_parity[idx] = [-1 if sd is None else int(sd) % 2 for sd in given]
+        super().reset(members, seeds)
+
     def reset_task(self, idx: np.ndarray) -> None:
-        if self.config.serve_both_sides:
-            for b in idx:
-                if self.rngs[b].random() < 0.5:
-                    st = self.sim.body_state[b].copy()
-                    st[0], st[2], st[3], st[5] = self.width - st[0], -st[2], -st[3], -st[5]
-                    # reset again from the mirrored state: the solver's books depend on the body's place
-                    self.sim.reset_members([b], body_state=st[None])
+        c = self.config
+        vx0, vx1, vy0, vy1 = c.toss
+        tossing = vx1 > 0.0 or vx0 < 0.0 or vy1 > 0.0 or vy0 < 0.0
+        for b in idx:
+            st = self.sim.body_state[b].copy()
+            if tossing:
+                rng = self.rngs[b]
+                st[3] += rng.uniform(vx0, vx1)
+                st[4] += rng.uniform(vy0, vy1)
+            parity = self._serve_parity[b]
+            right = c.serve_both_sides and (parity == 1 if parity >= 0 else self.rngs[b].random() < 0.5)
+            if right:
+                st[0], st[2], st[3], st[5] = self.width - st[0], -st[2], -st[3], -st[5]
+            self.server[b] = int(right)
+            if tossing or right:
+                # reset again from the new state: the solver's books depend on the body's place
+                self.sim.reset_members([b], body_state=st[None])
         self._prev_x[idx] = self.sim.body_state[idx, 0]
         self.crossings[idx] = 0
 
@@ -217,6 +260,7 @@ class BallGameScene(TwoPlayerScene):
         m = super().episode_metrics(b)
         m["return_left"], m["return_right"] = (float(r) for r in self.episode_return[b])
         m["crossings"] = float(self.crossings[b])
+        m["server"] = float(self.server[b])
         return m
 
     def markers(self, b: int) -> dict[str, np.ndarray]:
@@ -316,6 +360,7 @@ class ZeroSumScene(BallGameScene):
         m["won"] = float(self.winner[b] == 0)
         m["lost"] = float(self.winner[b] == 1)
         m["draw"] = float(self.winner[b] == -1)
+        m["server_won"] = float(self.winner[b] == self.server[b])
         return m
 
     def scripted_action(self, agent: int = 0) -> np.ndarray:
@@ -327,12 +372,15 @@ class ZeroSumScene(BallGameScene):
         # a left-wall jet of tilt beta (> 0 points up) has its axis at y_j + d tan(beta) at distance d:
         # the jet goes to where its preferred tilt would pass the ball, and points at the ball from
         # where it is (so it pushes while it travels)
-        target = np.where(mine, y - np.maximum(x, 0.0) * np.tan(p.tilt), p.home)
+        lift = y < p.y_lift
+        prefer = np.where(lift, p.tilt_lift, p.tilt)
+        offset = np.where(lift, p.lift_offset, p.aim_offset)
+        target = np.where(mine, y - np.maximum(x, 0.0) * np.tan(prefer), p.home)
         target = np.clip(target, *self.own_track(agent))
-        tilt = np.clip(np.arctan2(y + p.aim_offset - jet[:, 0], np.maximum(x, 0.1)), -1.0, 1.0)
+        tilt = np.clip(np.arctan2(y + offset - jet[:, 0], np.maximum(x, 0.1)), -1.0, 1.0)
         tilt = np.where(mine, tilt, 0.0)
         out = np.empty((self.batch, 3))
         out[:, 0] = _pd(target, jet[:, 0], jet[:, 1], p.wn, p.zeta, lim.accel_max[agent], np.where(mine, vy, 0.0))
         out[:, 1] = _pd(tilt, jet[:, 2], jet[:, 3], p.wn, p.zeta, lim.tilt_accel_max[agent])
-        out[:, 2] = np.where(mine & (st[:, 0] < p.reach), 1.0, -1.0)
+        out[:, 2] = np.where(mine & (st[:, 0] < p.reach) & (vy < p.vy_fire), 1.0, -1.0)
         return out

@@ -124,7 +124,8 @@ class Scene:
         self.batch = batch
         self.width, self.height, self.dt = solver.width, solver.height, solver.dt
         self.sim = BatchSolver(solver, self.flow, batch)
-        self.limits = JetLimits.of(config.jets)
+        periodic = {"bottom": self.width, "top": self.width} if config.left == "periodic" else {}
+        self.limits = JetLimits.of(config.jets, periodic)
         J = len(config.jets)
         self.jet_state = np.zeros((batch, J, 4))
         self.jet_on = np.zeros((batch, J))

@@ -8,7 +8,10 @@ Integration: semi-implicit (symplectic) Euler, s_dot' = s_dot + s_ddot dt, s' = 
 which is the paper's s + s_dot dt + s_ddot dt^2 written out (the same expression, not the
 Taylor form with dt^2 / 2). The position is clamped to the track and the tilt to
 [-beta_max, beta_max]; at a bound the rate that points out of the range is zeroed, so pushing
-against a stop does not wind up a velocity that would hold the jet there afterwards.
+against a stop does not wind up a velocity that would hold the jet there afterwards. A jet whose
+track spans a whole periodic side (the music scene's floor, periodic in x) wraps instead: the
+paper's F_1 clamps the position, but on the side of a cylinder the seam is no stop, and a clamped
+jet could not follow the ball across it (not in the paper).
 
 delta_jet (on/off) is the third action output thresholded at 0: on when > 0. A Gaussian policy
 thus keeps a continuous action space, and its mean sets the probability of firing.
@@ -81,14 +84,21 @@ class JetLimits:
     tilt_max: np.ndarray
     accel_max: np.ndarray
     tilt_accel_max: np.ndarray
+    wrap: np.ndarray
+    """(J,) bool: the track spans a periodic side, and the position wraps at its ends."""
 
     @classmethod
-    def of(cls, tracks: list[JetTrack]) -> JetLimits:
+    def of(cls, tracks: list[JetTrack], periodic_length: dict[str, float] | None = None) -> JetLimits:
+        """``periodic_length``: side -> its length, m, for the sides whose own axis is periodic
+        (bottom/top with periodic x); a track spanning such a side wraps."""
+        per = periodic_length or {}
+        wrap = [t.side in per and t.track[0] == 0.0 and t.track[1] == per[t.side] for t in tracks]
         return cls(lo=np.array([t.track[0] for t in tracks], dtype=np.float64),
                    hi=np.array([t.track[1] for t in tracks], dtype=np.float64),
                    tilt_max=np.radians([t.tilt_max for t in tracks]).astype(np.float64),
                    accel_max=np.array([t.accel_max for t in tracks], dtype=np.float64),
-                   tilt_accel_max=np.radians([t.tilt_accel_max for t in tracks]).astype(np.float64))
+                   tilt_accel_max=np.radians([t.tilt_accel_max for t in tracks]).astype(np.float64),
+                   wrap=np.array(wrap, dtype=bool))
 
 
 def advance_jets(state: np.ndarray, action: np.ndarray, limits: JetLimits, dt: float) -> np.ndarray:
@@ -111,8 +121,14 @@ def advance_jets(state: np.ndarray, action: np.ndarray, limits: JetLimits, dt: f
         rate = state[..., col + 1] + acc * dt
         pos = state[..., col] + rate * dt
         below, above = pos <= lo, pos >= hi
-        out[..., col] = np.clip(pos, lo, hi)
+        stop = (below & (rate < 0.0)) | (above & (rate > 0.0))
+        pos = np.clip(pos, lo, hi)
+        if col == 0 and limits.wrap.any():
+            wrapped = limits.lo + np.mod(state[..., 0] + rate * dt - limits.lo, limits.hi - limits.lo)
+            pos = np.where(limits.wrap, wrapped, pos)
+            stop &= ~limits.wrap
+        out[..., col] = pos
         # the rate into a stop is dropped; a rate away from it is kept
-        out[..., col + 1] = np.where((below & (rate < 0.0)) | (above & (rate > 0.0)), 0.0, rate)
+        out[..., col + 1] = np.where(stop, 0.0, rate)
     on = (action[..., 2] > 0.0).astype(np.float64)
     return out, on

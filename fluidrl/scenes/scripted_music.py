@@ -11,8 +11,9 @@ and plays each note in three phases, per batch member:
   stays off until the ball has left the pad and falls, then carrying resumes (the carry law
   fires at once on a fast fall, braking it).
 
-Moves in x never cross the periodic seam: the jet's track is clamped to [0, W] and could not
-follow the ball across it.
+Distances in x are periodic (the domain is the side of a cylinder): the planner carries the
+ball to the target pad the short way round, across the seam where that is shorter, and the jet
+follows it there (its track wraps, ``fluidrl.scenes.jets``).
 
 Steering in x (measured in this scene, 18 m/s jet): a jet column hitting the ball off its
 centre pushes it away from the column, |dv_x| ~ G |offset| per bounce with G ~ 13 1/s for
@@ -88,6 +89,14 @@ class MusicPlanner:
         self.accel_max = jet.accel_max
         self.jet_speed = jet.speed
         self.track = jet.track
+        self.wrap = bool(scene.limits.wrap[0])
+        self.width = scene.width
+
+    def _periodic(self, d: np.ndarray) -> np.ndarray:
+        """A difference in x as the shortest signed distance on the periodic domain (plain if the track is clamped)."""
+        if not self.wrap:
+            return d
+        return np.mod(d + 0.5 * self.width, self.width) - 0.5 * self.width
 
     def reset(self, idx) -> None:
         self.phase[idx] = CARRY
@@ -106,8 +115,9 @@ class MusicPlanner:
         goal_x = np.where(playing, sc.pad_x[np.maximum(target, 0)], 0.5 * sc.width)
         touched_pad = sc.sim.contact_touched[:, sc._pad_cols].any(axis=1)
 
+        e_x = self._periodic(x - goal_x)
         # phase changes
-        aligned = (np.abs(x - goal_x) < g.launch_tolerance) & (np.abs(vx) < g.launch_speed)
+        aligned = (np.abs(e_x) < g.launch_tolerance) & (np.abs(vx) < g.launch_speed)
         start = (self.phase == CARRY) & playing & (t >= t_star - g.rise_time) & aligned
         self.phase[start] = LAUNCH
         self.launched_note[start] = sc.note[start]
@@ -120,9 +130,9 @@ class MusicPlanner:
         hover = g.k_y * (g.hold_height - y) - g.k_vy * vy > 0.0
         fire = np.where(self.phase == LAUNCH, True, np.where(self.phase == RECOVER, False, hover))
 
-        # steer in x (no seam crossing: plain differences); a new offset at each pulse's start
+        # steer in x; a new offset at each pulse's start
         choose = (fire & ~self.was_firing) | ~fire
-        vx_star = np.clip(-g.k_p * (x - goal_x), -g.v_max, g.v_max)
+        vx_star = np.clip(-g.k_p * e_x, -g.v_max, g.v_max)
         pulse = g.alpha * (vx - vx_star) / g.push_gain
         launch = g.launch_gain * (vx - vx_star)
         self.offset = np.clip(np.where(self.phase == LAUNCH, launch, np.where(choose, pulse, self.offset)),
@@ -132,9 +142,13 @@ class MusicPlanner:
         # the column meets the ball where it is during a launch, near the hold height otherwise
         meet = np.where(self.phase == LAUNCH, np.maximum(y, 0.0), np.minimum(np.maximum(y, 0.0), g.hold_height))
         lead = g.lead * meet / self.jet_speed
-        xj_d = np.clip(x + lead * vx + self.offset, *self.track)
+        xj_d = x + lead * vx + self.offset
         js = sc.jet_state[:, 0]
-        acc = g.wn_x**2 * (xj_d - js[:, 0]) + 2.0 * g.zeta_x * g.wn_x * (vx - js[:, 1])
+        if self.wrap:
+            err = self._periodic(xj_d - js[:, 0])
+        else:
+            err = np.clip(xj_d, *self.track) - js[:, 0]
+        acc = g.wn_x**2 * err + 2.0 * g.zeta_x * g.wn_x * (vx - js[:, 1])
         out = np.empty((sc.batch, 3))
         out[:, 0] = np.clip(acc / self.accel_max, -1.0, 1.0)
         # hold the tilt at 0: brake any tilt rate (the jet starts upright)

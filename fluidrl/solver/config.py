@@ -57,13 +57,14 @@ def check_finite(obj, key: str) -> None:
         raise ConfigError(f"{key} must be a finite number, got {obj!r}")
 
 
-SHIPPED_CFL = 18.0 * 0.02 / (5.0 / 160)
-"""The largest advective CFL number u dt / dx a shipped scene runs at: music's 18 m/s jet at
-dt 0.02 s on 160 x 96 cells of 5/160 m (11.52; the smoke balance scenes run at 8.96).
+SHIPPED_CFL = 14.0 * 0.02 / (5.0 / 160)
+"""The largest advective CFL number u dt / dx a shipped scene runs at: the 14 m/s jets of music
+and the smoke balance scenes at dt 0.02 s on 160 x 96 cells of 5/160 m (8.96).
 ``tests/test_configs.py`` recomputes it from conf/scene/."""
 
-TESTED_CFL = 2.0 * SHIPPED_CFL
-"""The largest CFL number the 10^4-step stress tests of docs/validation.md case 9 run at (23.04):
+TESTED_CFL = 2.0 * 18.0 * 0.02 / (5.0 / 160)
+"""The largest CFL number the 10^4-step stress tests of docs/validation.md case 9 run at (23.04,
+an 18 m/s jet at dt 0.04 s), at least twice SHIPPED_CFL:
 configurations whose fastest jet or body would move further a step are refused."""
 
 
