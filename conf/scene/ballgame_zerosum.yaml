@@ -27,7 +27,7 @@ scene:
       radius: 0.12            # r_jet, m (Table 2)
       model: inflow           # not in the paper: the spout's boundary faces carry the jet velocity, so the liquid leaves at the
                               # configured speed (the wind template's column left at ~0.6-0.9 U; bench case jet_delivery)
-      speed: 11.0             # m/s; not in the paper: the speed of the scripted pair's longest rallies (8-13 m/s searched)
+      speed: 13.0             # m/s; not in the paper: the speed of the scripted pair's longest rallies (8-14 m/s searched)
       accel_max: 20.0         # m/s^2 at action 1; not in the paper: as the balance scene
       tilt_accel_max: 1200.0  # degrees/s^2 at action 1; not in the paper: as the balance scene
     - side: right             # x^2_jet = W (Table 3)
@@ -36,7 +36,7 @@ scene:
       tilt_max: 60.0
       radius: 0.12
       model: inflow
-      speed: 11.0
+      speed: 13.0
       accel_max: 20.0
       tilt_accel_max: 1200.0
   init_box: [0.8, 1.7, 0.9, 1.1]  # m; not in the paper: the serve is tossed from low on the server's half ...

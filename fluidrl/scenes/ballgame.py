@@ -181,9 +181,11 @@ class ZeroSumScript:
 WATER_WINWIN = WinWinScript(vx_target=0.478, y_low=1.419, y_slope=0.59, k_vy=0.343, x_near=1.617, tilt_near=0.172,
                             k_v=-0.126, c_v=0.047)
 
-# the water zero-sum game's: the best rally of a random search (50 draws over the gains and jet
-# speeds 8-13 m/s, seeds 100-109, 80 x 48) for the inflow jet and the tossed serve, at 11 m/s
-WATER_ZEROSUM = ZeroSumScript(tilt=0.222, aim_offset=-0.08, lead=0.111, reach=1.849, home=1.109, wn=11.757)
+# the water zero-sum game's: a random search (50 draws over the gains and jet speeds 8-13 m/s, then
+# 60 with the lift phase over 9-13 m/s, seeds 100-109) and a local one around its best (40 draws,
+# seeds 200-209), at 13 m/s, for the inflow jet and the tossed serve
+WATER_ZEROSUM = ZeroSumScript(tilt=0.109, aim_offset=-0.155, lead=0.017, reach=2.421, home=0.673, wn=13.043,
+                              y_lift=1.032, tilt_lift=0.463, lift_offset=-0.257, vy_fire=2.824)
 
 SCRIPTS = {("winwin", "smoke"): WinWinScript(), ("winwin", "liquid"): WATER_WINWIN,
            ("zerosum", "smoke"): ZeroSumScript(), ("zerosum", "liquid"): WATER_ZEROSUM}
