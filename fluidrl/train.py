@@ -71,7 +71,7 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     horizon = algo.horizon or scene.steps
     metric = TASK_METRIC.get(scene.kind, "return")
     eval_scenes: dict[str, object] = {}
-    # music trains on the one sheet of common random numbers and is scored on fresh sheets
+    # music trains on its fixed sheets of common random numbers and is scored on fresh sheets
     fresh = replace(scene, fixed_sheet=False) if getattr(scene, "fixed_sheet", False) else scene
 
     def recorded_evaluation(sc_eval, controllers, iteration: int, mode: str):
@@ -106,7 +106,7 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
         summary: dict = {}
         for prefix, sc_eval in eval_scenes.items():
             # self-play in a ball game (both players the learned policy); h2h_: the learned left
-            # player against the scripted right one; sheet_: music on its training sheet
+            # player against the scripted right one; sheet_: music on its training sheets
             controllers = [learned, scripted_controller(sc_eval)] if prefix == "h2h_" else [learned] * sc_eval.n_agents
             result = (recorded_evaluation(sc_eval, controllers, iteration, mode) if not prefix
                       else evaluate(sc_eval, controllers, seed=train.eval_seed))

@@ -2,9 +2,11 @@
 # How fluidrl train trains the music ball player (Section 5.3): composed after the groups when this
 # scene is chosen (conf/train.yaml: recipe=${scene}); command-line overrides still win. Budget:
 # docs/games.md. Evaluations play fresh sheets (fluidrl.train: scene.fixed_sheet off), and the
-# training sheet as well (eval/sheet_*).
+# training sheets as well (eval/sheet_*).
 scene:
-  fixed_sheet: true         # Section 5.3's common random numbers: one sheet (pads and times) for every training episode
+  fixed_sheet: true         # Section 5.3's common random numbers: a fixed set of sheets (pads and times) ...
+  sheets: 8                 # ... not in the paper: 8 of them, each episode one (Section 5.4 trains on a fixed set of 48 targets),
+                            # so the policy learns to read the sheet rather than one sheet's timing
   sheet_seed: ${seed}       # ... drawn from the training seed (the paper draws it in the first iteration)
 algo:
   trajectories: 16          # T (Table 2: 32); not the paper's, as the balance recipe

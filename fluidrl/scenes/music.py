@@ -13,8 +13,8 @@ form the ceiling the ball can hit.
 The sheet. Each episode plays K = ``notes`` notes: pad ids drawn as the paper says (the first
 uniform over the seven, each next uniform over the six others) and target times t*_1 uniform in
 ``first_time``, t*_{k+1} - t*_k uniform in ``spacing``. With ``fixed_sheet`` every episode plays
-the one sheet drawn from ``sheet_seed`` (the paper's common random numbers: drawn in the first
-iteration, then fixed); otherwise each episode draws its own from its seed.
+one of ``sheets`` sheets drawn from ``sheet_seed`` (the paper's common random numbers: drawn in
+the first iteration, then fixed); otherwise each episode draws its own from its seed.
 
 Rules (one note is current at a time; Eq. 8 read as an event reward, see
 ``fluidrl.scenes.rewards.music_terms``):
@@ -71,9 +71,12 @@ class MusicConfig(SceneConfig):
     spacing: list[float] = field(default_factory=lambda: [2.0, 2.3])
     """[lo, hi]: t*_{k+1} - t*_k is uniform in it, s."""
     fixed_sheet: bool = False
-    """Common random numbers: every episode plays the sheet drawn once from ``sheet_seed``."""
+    """Common random numbers: every episode plays one of the ``sheets`` sheets drawn once from
+    ``sheet_seed`` (the paper's Section 5.4 trains on a fixed set of 48 targets)."""
     sheet_seed: int = 0
-    """Seed of the fixed sheet."""
+    """Seed of the fixed sheets."""
+    sheets: int = 1
+    """With ``fixed_sheet``: how many fixed sheets; each episode plays one, uniform, from its own generator."""
     pad_y: list[float] = field(default_factory=lambda: [2.3, 3.0])
     """[bottom, top] of every pad, m."""
     pad_gap: float = 0.1
@@ -83,6 +86,7 @@ class MusicConfig(SceneConfig):
         super().validate(width, height)
         _check(self.t_ac > 0.0, "scene.t_ac", "> 0 s", self.t_ac)
         _check(self.notes >= 1, "scene.notes", ">= 1", self.notes)
+        _check(self.sheets >= 1, "scene.sheets", ">= 1", self.sheets)
         for key in ("first_time", "spacing"):
             r = getattr(self, key)
             _check(len(r) == 2 and 0.0 < r[0] <= r[1], f"scene.{key}", "[lo, hi] with 0 < lo <= hi, s", r)
@@ -197,8 +201,10 @@ class MusicScene(Scene):
         """(B, K) each note's target time t*, s."""
         self.note = np.zeros(batch, dtype=np.int64)
         """(B,) index of the current note (K once the sheet is finished)."""
-        self.fixed = draw_sheet(np.random.default_rng(config.sheet_seed), K, config.first_time,
-                                config.spacing) if config.fixed_sheet else None
+        rng = np.random.default_rng(config.sheet_seed)
+        self.fixed = [draw_sheet(rng, K, config.first_time, config.spacing)
+                      for _ in range(config.sheets)] if config.fixed_sheet else None
+        """The fixed sheets (pads (K,), times (K,)), or None: each episode draws its own."""
         self._hits = np.zeros(batch)
         self._timing_sum = np.zeros(batch)
         self._wrong = np.zeros(batch)
@@ -216,8 +222,11 @@ class MusicScene(Scene):
     def reset_task(self, idx: np.ndarray) -> None:
         c = self.config
         for b in idx:
-            pads, times = self.fixed if self.fixed is not None else draw_sheet(self.rngs[b], c.notes, c.first_time,
-                                                                               c.spacing)
+            if self.fixed is not None:
+                k = int(self.rngs[b].integers(len(self.fixed))) if len(self.fixed) > 1 else 0
+                pads, times = self.fixed[k]
+            else:
+                pads, times = draw_sheet(self.rngs[b], c.notes, c.first_time, c.spacing)
             self.sheet_pad[b], self.sheet_time[b] = pads, times
         self.note[idx] = 0
         for acc in (self._hits, self._timing_sum, self._wrong, self._early):
