@@ -203,6 +203,32 @@ def test_zerosum_scripted_rallies_last_longer_than_random() -> None:
     assert scripted["rally"][0] > rand["rally"][0]
 
 
+# The gates of the water games (docs/games.md, measured on the 80 x 48 training grid over seeds
+# 0..19): the scripted players do each task before anything is trained on it.
+GATE_GRID = ["solver.threads=2", "solver.nx=80", "solver.ny=48"]
+
+
+@pytest.mark.slow
+def test_winwin_water_gate_scripted_pair_crosses_the_board() -> None:
+    """>= 0.5 crossings an episode with a lower bound > 0 (measured 1.05 [0.64, 1.47]; random and
+    no jet: 0)."""
+    sc = make_scene("ballgame_winwin", GATE_GRID, batch=20)
+    mean, low, _ = evaluate(sc, [scripted_controller(sc)] * 2, seed=0).summary["crossings"]
+    assert mean >= 0.5 and low > 0.0, (mean, low)
+
+
+@pytest.mark.slow
+def test_zerosum_water_gate_rally_and_server_points() -> None:
+    """The scripted rally >= 1.5 x the rally with both jets off, and the server wins some points
+    (measured 88.4 [81.3, 95.4] against 58.2 [57.6, 58.8]; server won 0.95)."""
+    sc = make_scene("ballgame_zerosum", GATE_GRID, batch=20)
+    scripted = evaluate(sc, [scripted_controller(sc)] * 2, seed=0).summary
+    idle = [lambda obs, s, a: np.tile(s.idle_action(), (s.batch, 1))] * 2
+    none = evaluate(make_scene("ballgame_zerosum", GATE_GRID, batch=20), idle, seed=0).summary
+    assert scripted["rally"][0] >= 1.5 * none["rally"][0], (scripted["rally"], none["rally"])
+    assert scripted["server_won"][0] > 0.0
+
+
 # ----------------------------------------------------------------------------------------------
 # self-play: both players as rows of one vector env
 # ----------------------------------------------------------------------------------------------
