@@ -41,9 +41,14 @@ scene:
   init_speed: 0.0
   jet_jitter: 0.3             # m; not in the paper: the jets start near the middle of their halves, not at one spot
   liquid_depth: 0.2           # m, liquid only; not in the paper: a shallow pool the ball sinks through to the floor
-  drains:                     # liquid only; not in the paper: floor drains at the walls keep the tank from filling
-    - {x0: 0.0, y0: 0.0, x1: 0.4, y1: 0.07, name: drain_left}
-    - {x0: 4.6, y0: 0.0, x1: 5.0, y1: 0.07, name: drain_right}
+  drains:                     # liquid only; not in the paper: two 13 m/s jets inject 6.2 m^2/s, which fills the 15 m^2
+                              # tank in seconds (and a full closed tank fed by inflow has no divergence-free flow: it blew
+                              # up); columns along the walls above the pool and a band under the ceiling take the liquid
+                              # that runs down the walls and along the ceiling (both jets always on: 2.7-8.6 m^2 over 10 s).
+                              # None on the floor: a spout under a drain loses its liquid at once (that also blew up)
+    - {x0: 0.0, y0: 0.35, x1: 0.1, y1: 3.0, name: wall_left}
+    - {x0: 4.9, y0: 0.35, x1: 5.0, y1: 3.0, name: wall_right}
+    - {x0: 0.1, y0: 2.94, x1: 4.9, y1: 3.0, name: ceiling}
 
 solver:
   liquid:

@@ -47,9 +47,15 @@ scene:
   init_speed: 0.0
   jet_jitter: 0.3             # m; not in the paper: the jets do not all start at one height
   liquid_depth: 0.2           # m, liquid only; not in the paper: a shallow pool the ball sinks through to the floor
-  drains:                     # liquid only; not in the paper: floor drains at the walls keep the tank from filling
+  drains:                     # liquid only; not in the paper: two 13 m/s jets inject 6.2 m^2/s, which would fill the tank
+                              # in seconds (a full closed tank fed by inflow has no divergence-free flow: it blew up);
+                              # floor drains at the walls and beside the board's foot (kept 0.25 m off it: a drain at a
+                              # solid's foot blew up) and a band under the ceiling (both jets always on: 3.2-5.4 m^2 over 10 s)
     - {x0: 0.0, y0: 0.0, x1: 0.4, y1: 0.07, name: drain_left}
     - {x0: 4.6, y0: 0.0, x1: 5.0, y1: 0.07, name: drain_right}
+    - {x0: 0.5, y0: 0.0, x1: 2.2, y1: 0.07, name: floor_left}
+    - {x0: 2.8, y0: 0.0, x1: 4.5, y1: 0.07, name: floor_right}
+    - {x0: 0.5, y0: 2.94, x1: 4.5, y1: 3.0, name: ceiling}
 
 solver:
   liquid:

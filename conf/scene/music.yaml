@@ -33,8 +33,10 @@ scene:
                               # to a ball centre of 2.65 m, above the pads' underside less the ball's radius (2.35 m)
   pad_gap: 0.1                # m between pads; not in the paper: narrower than the ball (0.5 m), so the pads are a ceiling
   liquid_depth: 0.3           # initial pool, m; not in the paper: as in the liquid balance scenes
-  drains:                     # not in the paper: one floor drain (periodic x: the bench's liquid_jet_flow), so the
-    - {x0: 0.0, y0: 0.0, x1: 0.6, y1: 0.07, name: drain}  # jet cannot fill the tank in 10 s
+  drains:                     # not in the paper: a band under the pads takes the liquid the jet throws at them; none on
+                              # the floor, where the wrapping jet would pass under it and lose its liquid (a spout under
+                              # a drain blew up); the jet always on: 2.7-11 m^2 over 10 s, of the 13.3 m^2 the pads leave
+    - {x0: 0.0, y0: 2.5, x1: 5.0, y1: 2.6, name: under_pads}
   jets:
     - side: bottom
       track: [0.0, 5.0]       # [a_jet, b_jet] = [0, W] (Table 2); not in the paper: the position wraps at the seam
