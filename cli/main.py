@@ -18,8 +18,6 @@ Each command is a Hydra job with its own primary config in ``conf/`` (``fluidrl 
 
 from __future__ import annotations
 
-import itertools
-import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -44,55 +42,44 @@ class Command:
     config_name: str
     """Primary config in conf/, without .yaml."""
     check: str
-    """Function of fluidrl.app that builds the job's typed objects from the composed config."""
+    """Function of fluidrl.app that checks one job: ``check(cfg, run_dir, key)``, the composed config
+    and the directory Hydra will make (set by ``key``); the run calls it again."""
     run: str
     """Function of fluidrl.app that runs the job: ``run(cfg, output_dir)``."""
     examples: tuple[str, ...] = ()
-    results: tuple[str, ...] = ()
-    """Files that mark a directory as holding this command's results: a run into it is refused
-    unless ``overwrite=true``."""
-    holds: str = "a finished run's results"
-    """What a directory with those files holds, in the refusal's words."""
-    continue_hint: str = ""
-    """How to continue such a run instead of replacing it (said in the refusal)."""
 
 
 COMMANDS = {
     "bench": Command(
         summary="benchmark the solver: run time against error, table + JSON + PNG",
         config_name="bench",
-        check="bench_job",
+        check="check_bench",
         run="run_bench",
         examples=("fluidrl bench", "fluidrl bench solver.nx=320 bench.mode=full", "fluidrl bench --cfg job"),
-        results=("bench.json",),
     ),
     "play": Command(
         summary="run a scene under a controller: task metrics, frames/s, Rerun recording (+ MP4)",
         config_name="play",
-        check="play_job",
+        check="check_play",
         run="run_play",
         examples=("fluidrl play scene=balance_smoke_ball controller=scripted",
                   "fluidrl play scene=music controller=random episodes=20",
                   "fluidrl play scene=balance_liquid_ball video=true",
                   "fluidrl play controller=outputs/<date>/<time>-train solver.nx=80 solver.ny=48"),
-        results=("play.json",),
     ),
     "train": Command(
         summary="train a controller by TRPO and the autoencoder (Algorithm 1): checkpoints, curves, Rerun",
         config_name="train",
-        check="train_job",
+        check="check_train",
         run="run_train",
         examples=("fluidrl train", "fluidrl train scene=balance_smoke_cross policy=mlp seed=1",
                   "fluidrl train policy=paper algo=paper solver.nx=160 solver.ny=96",
                   "fluidrl train resume=outputs/<date>/<time>-train"),
-        results=("trainer.pt",),
-        holds="a training run",
-        continue_hint="resume={dir} to continue it, ",
     ),
     "sweep": Command(
         summary="train on a grid of reward weights (Hydra multirun), rank on the common reward, mark the best",
         config_name="train",
-        check="sweep_job",
+        check="check_sweep",
         run="run_sweep_job",
         examples=("fluidrl sweep", "fluidrl sweep hydra/launcher=joblib",
                   "fluidrl sweep reward.w_v=0,1,2,3 reward.w_e=0,0.01,0.02 seed=0,1,2 sweep.name=wide",
@@ -100,10 +87,6 @@ COMMANDS = {
                   "fluidrl sweep sweep=base scene=balance_smoke_cross reward.w_theta_dot=0,1 seed=0,1"),
     ),
 }
-
-SWEEP_ROOT = "outputs/sweeps"
-"""Where a sweep's directory goes (``outputs/sweeps/<sweep.name>``) unless hydra.sweep.dir is given."""
-
 
 def _app_function(name: str) -> Callable[..., Any]:
     from fluidrl import app
@@ -200,38 +183,55 @@ def _describe(exc: BaseException) -> str:
     return "; ".join(line.strip() for line in paragraph.splitlines() if line.strip())
 
 
-def _expand_sweeps(overrides: list[str], parser: Any) -> list[list[str]]:
-    """Every combination of a sweep's values, each as a plain list of overrides, in the order of
-    Hydra's basic sweeper (a key's first appearance sets its place, its last its values), so that
-    job k here is job k there. ``overrides`` are the grid file's ``hydra.sweeper.params`` first,
-    then the command line's."""
-    choices: dict[str, list[str]] = {}
-    for ov in parser.parse_overrides(overrides):
-        key = ov.get_key_element()
-        if ov.is_sweep_override():
-            if not ov.is_discrete_sweep():
-                _fail(f"override {ov.input_line}: the basic sweeper takes choice, range and glob sweeps; an interval "
-                      "needs an adaptive sweeper (hydra/sweeper=optuna)")
-            choices[key] = [f"{key}={value}" for value in ov.sweep_string_iterator()]
-        else:
-            choices[key] = [f"{key}={ov.get_value_element_as_str()}"]   # as the sweeper writes it
-    return [list(combo) for combo in itertools.product(*choices.values())]
+def _parse(overrides: list[str], parser: Any, multirun: bool) -> list[str]:
+    """Parse the overrides one at a time, so that a syntax error names the override it is in;
+    returns those that are not sweeps (the config every job shares, less the swept keys)."""
+    from hydra.errors import HydraException
+
+    fixed = []
+    for ov in overrides:
+        try:
+            parsed = parser.parse_override(ov)
+        except HydraException as exc:
+            _fail(f"cannot parse override {ov!r}: {str(exc).strip() or 'syntax error'}")
+        if not parsed.key_or_group:
+            _fail(f"cannot parse override {ov!r}: no key before '=' (write key=value)")
+        if parsed.is_sweep_override() and not multirun:
+            _fail(f"{ov} is a sweep: add -m (--multirun) for one job per value, or write key=[a,b] for a list")
+        if not parsed.is_sweep_override():
+            fixed.append(ov)
+    return fixed
 
 
-def _sweeper_params(sweeper: Any) -> list[str]:
-    """A config's ``hydra.sweeper.params`` as overrides (how the sweepers read them)."""
-    params = sweeper.get("params", None) or {}
-    return [f"{k}={v}" for k, v in params.items()]
+def _compose(config_name: str, overrides: list[str]) -> Any:
+    """The composed config with Hydra's own node; a composition error exits in one line."""
+    from hydra import compose
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    try:
+        return compose(config_name, overrides=overrides, return_hydra_config=True)
+    except (HydraException, OmegaConfBaseException) as exc:
+        _fail(_describe(exc))
 
 
-def _is_grid(sweeper: Any) -> bool:
-    """Whether the sweeper runs a grid known before it starts (Hydra's basic sweeper)."""
-    return str(sweeper.get("_target_", "")).endswith("BasicSweeper")
+def _grid(sweeper: Any, overrides: list[str], parser: Any) -> list[list[str]]:
+    """The jobs of a grid, each as its overrides, from Hydra's basic sweeper itself (its params
+    first, then the command line's), so that job k here is job k there."""
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+
+    params = [f"{k}={v}" for k, v in (sweeper.get("params", None) or {}).items()]
+    parsed = parser.parse_overrides([*params, *overrides])
+    for ov in parsed:
+        if ov.is_sweep_override() and not ov.is_discrete_sweep():
+            _fail(f"override {ov.input_line}: the basic sweeper takes choice, range and glob sweeps; an interval "
+                  "needs an adaptive sweeper (hydra/sweeper=optuna)")
+    return BasicSweeper.split_arguments(parsed, None)[0]
 
 
 def _check(command: Command, overrides: list[str], multirun: bool,
            done: Callable[[int, list[str]], bool] | None = None) -> tuple[list[list[str]], bool]:
-    """Compose and type the config for every job the overrides describe; one-line exit on error.
+    """Compose and check the config of every job the overrides describe; one-line exit on error.
 
     A grid (the basic sweeper: the command line's sweeps and the grid file's
     ``hydra.sweeper.params``) is checked job by job before the first starts; an adaptive sweeper's
@@ -239,103 +239,37 @@ def _check(command: Command, overrides: list[str], multirun: bool,
     job checks its own config when it starts. ``done(k, job)`` says whether job k finished before
     (it is not checked again). Returns the jobs (their overrides) and whether they are a grid.
     """
-    from hydra import compose, initialize_config_module
+    from hydra import initialize_config_module
     from hydra.core.global_hydra import GlobalHydra
     from hydra.core.override_parser.overrides_parser import OverridesParser
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
-    from fluidrl.app import CONFIG_MODULE
+    from fluidrl.app.configs import CONFIG_MODULE
+    from fluidrl.app.runs import planned_run_dir
     from fluidrl.solver.config import ConfigError
 
     check = _app_function(command.check)
     with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
         parser = OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
-        # Parse one at a time so that a syntax error names the override it is in.
-        fixed = []
-        for ov in overrides:
-            try:
-                parsed = parser.parse_override(ov)
-            except HydraException as exc:
-                _fail(f"cannot parse override {ov!r}: {str(exc).strip() or 'syntax error'}")
-            if not parsed.key_or_group:
-                _fail(f"cannot parse override {ov!r}: no key before '=' (write key=value)")
-            if parsed.is_sweep_override() and not multirun:
-                _fail(f"{ov} is a sweep: add -m (--multirun) for one job per value, or write key=[a,b] for a list")
-            if not parsed.is_sweep_override():
-                fixed.append(ov)
+        fixed = _parse(overrides, parser, multirun)
         jobs, grid = [overrides], True
         if multirun:
-            try:
-                sweeper = compose(command.config_name, overrides=fixed, return_hydra_config=True).hydra.sweeper
-            except (HydraException, OmegaConfBaseException) as exc:
-                _fail(_describe(exc))
-            grid = _is_grid(sweeper)
-            jobs = _expand_sweeps([*_sweeper_params(sweeper), *overrides], parser) if grid else [fixed]
+            sweeper = _compose(command.config_name, fixed).hydra.sweeper
+            grid = str(sweeper.get("_target_", "")).endswith("BasicSweeper")
+            jobs = _grid(sweeper, overrides, parser) if grid else [fixed]
         for num, job in enumerate(jobs):
             if grid and done is not None and done(num, job):
                 continue
             try:
-                # with Hydra's own node (which the checks skip), to find the run directory too
-                cfg = compose(command.config_name, overrides=[*job, f"hydra.job.num={num}"], return_hydra_config=True)
-                check(cfg)
-                key, directory = _run_dir(cfg, multirun)
-                resume = cfg.get("resume", "")
-                # a resumed run continues in its own directory: its results there are what it goes on from
-                continues = bool(resume) and directory.resolve() == Path(resume).resolve()
-                _check_run_dir(command, key, directory, _app_function("run_config")(cfg).overwrite or continues)
-                if resume:
-                    _check_not_in_use("resume", Path(resume))
+                cfg = _compose(command.config_name, [*job, f"hydra.job.num={num}"])
+                key, directory = planned_run_dir(cfg, multirun)
+                check(cfg, directory, key)
             except ConfigError as exc:
                 _fail(str(exc) if len(jobs) == 1 else f"{exc} (job {num} of {len(jobs)}: {' '.join(job)})")
             except (HydraException, OmegaConfBaseException) as exc:
                 _fail(_describe(exc))
     return jobs, grid
-
-
-def _run_dir(cfg: Any, multirun: bool) -> tuple[str, Path]:
-    """The key that sets a job's run directory, and the directory Hydra will make for it.
-
-    A default directory is named after the time, resolved here and again by Hydra a moment
-    later; only a directory given by hand (which has no time in it) names the same place twice.
-    """
-    if multirun:
-        return "hydra.sweep.dir", Path(cfg.hydra.sweep.dir) / str(cfg.hydra.sweep.subdir)
-    value = cfg.hydra.run.dir
-    if value in ("", None):
-        from fluidrl.solver.config import ConfigError
-
-        raise ConfigError("hydra.run.dir is empty; give a directory ('.' for the working directory)")
-    return "hydra.run.dir", Path(value)
-
-
-def _check_run_dir(command: Command, key: str, directory: Path, overwrite: bool) -> None:
-    """Refuse a run directory that cannot be one, is in use, or holds a finished run's results."""
-    from fluidrl.solver.config import ConfigError
-
-    if directory.exists() and not directory.is_dir():
-        raise ConfigError(f"{key}={directory} is a file, not a directory")
-    parent = next((p for p in (directory, *directory.parents) if p.exists()), Path("."))
-    if not parent.is_dir():
-        raise ConfigError(f"{key}={directory}: {parent} is a file, not a directory")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise ConfigError(f"{key}={directory}: {parent} is not writable")
-    _check_not_in_use(key, directory)
-    done = [name for name in command.results if (directory / name).exists()]
-    if done and not overwrite:
-        hint = command.continue_hint.format(dir=directory)
-        raise ConfigError(f"{key}={directory} already holds {command.holds} ({', '.join(done)}); give {hint}"
-                          "another directory, or overwrite=true to replace it")
-
-
-def _check_not_in_use(key: str, directory: Path) -> None:
-    from fluidrl.log.files import RunDirLock
-    from fluidrl.solver.config import ConfigError
-
-    pid = RunDirLock.held_by_other(directory)
-    if pid is not None:
-        raise ConfigError(f"{key}={directory} is in use by a running fluidrl job (pid {pid}); wait for it or give "
-                          "another directory")
 
 
 def _group_help(command: Command) -> list[str]:
@@ -459,99 +393,33 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-def _override_value(overrides: list[str], key: str) -> str | None:
-    """The value the command line gives ``key`` (the last one), or None."""
-    found = None
-    for ov in overrides:
-        k, eq, v = ov.partition("=")
-        if eq and k.lstrip("+") == key:
-            found = v
-    return found
-
-
-def _sweep_setup(overrides: list[str]) -> tuple[list[str], Path, int, Any]:
-    """The overrides of a ``fluidrl sweep``: its grid file, its directory (given or named after its
-    config), a quiet bar, and under joblib each job's share of the cores.
-
-    Returns:
-        (overrides, sweep directory, jobs run at once, the composed ``sweep`` section).
-    """
-    import hashlib
-    import json
-
-    from hydra import compose, initialize_config_module
-    from hydra.errors import HydraException
-    from omegaconf import OmegaConf
-    from omegaconf.errors import OmegaConfBaseException
-
-    from fluidrl.app import CONFIG_MODULE, job_key
-    from fluidrl.runtime import cores
-
-    grid = _override_value(overrides, "sweep")
-    overrides = [ov for ov in overrides if ov.partition("=")[0].lstrip("+") != "sweep"]
-    if grid is None:
-        scene = _override_value(overrides, "scene") or "balance_smoke_ball"
-        from importlib.resources import files
-
-        if not (files(CONFIG_MODULE) / "sweep" / f"{scene}.yaml").is_file():
-            _fail(f"scene={scene} has no default grid (conf/sweep/{scene}.yaml); give sweep=<name> or sweep=base "
-                  "with the grid on the command line (key=a,b,c)")
-        grid = scene
-    overrides = [f"+sweep={grid}", *overrides]
-    fixed = _fixed(overrides)
-    try:
-        with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
-            base = compose("train", overrides=fixed, return_hydra_config=True)
-    except (HydraException, OmegaConfBaseException) as exc:
-        _fail(_describe(exc))
-    if "sweep" not in base:
-        _fail(f"sweep={grid}: conf/sweep/{grid}.yaml has no sweep section (its defaults must include 'base')")
-    # the name: the grid file's, and a hash of what makes the jobs (not how they run or are ranked)
-    config = OmegaConf.to_container(base, resolve=False)
-    params = config["hydra"]["sweeper"].get("params") or {}
-    for key in ("hydra", "progress", "torch_threads"):
-        config.pop(key, None)
-    config["solver"].pop("threads", None)
-    config.pop("sweep", None)
-    ident = json.dumps([job_key(overrides), params, config], sort_keys=True, default=str)
-    name = str(base.sweep.name) or f"{grid}-{hashlib.sha1(ident.encode()).hexdigest()[:10]}"
-    given_dir = _override_value(overrides, "hydra.sweep.dir")
-    sweep_dir = Path(given_dir) if given_dir else Path(SWEEP_ROOT) / name
-    extra = [] if given_dir else [f"hydra.sweep.dir={sweep_dir}"]
-    if _override_value(overrides, "progress") is None:
-        extra.append("progress=false")
-    launcher = base.hydra.launcher
-    parallel = 1
-    if "joblib" in str(launcher.get("_target_", "")):
-        n = int(launcher.get("n_jobs", -1))
-        parallel = cores() if n < 0 else max(1, n)
-        extra.append(f"hydra.launcher.n_jobs={parallel}")
-        # each job's numba and torch threads: the cores shared out, so the machine is not oversubscribed
-        share = max(1, cores() // parallel)
-        for key in ("solver.threads", "torch_threads"):
-            if _override_value(overrides, key) is None:
-                extra.append(f"{key}={share}")
-    return [*overrides, *extra], sweep_dir, parallel, base.sweep
-
-
 def _sweep(command: Command, overrides: list[str], flags: list[str]) -> int:
     """``fluidrl sweep``: check every job, launch those without a finished result, summarise."""
-    from fluidrl.app import job_key
-    from fluidrl.log.result import read_result
+    from hydra import initialize_config_module
+    from hydra.core.override_parser.overrides_parser import OverridesParser
 
-    overrides, sweep_dir, parallel, sweep_section = _sweep_setup(overrides)
+    from fluidrl.app import sweep
+    from fluidrl.app.configs import CONFIG_MODULE
+    from fluidrl.solver.config import ConfigError
+
+    try:
+        overrides, grid_name = sweep.grid_overrides(overrides)
+        with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
+            base = _compose(command.config_name, _parse(overrides, OverridesParser.create(), multirun=True))
+        overrides, sweep_dir, parallel = sweep.plan(base, grid_name, overrides)
+    except ConfigError as exc:
+        _fail(str(exc))
     if {"--cfg", "-c"} & set(flags):
         _run(command, overrides, flags)
         return 0
     finished: set[int] = set()
 
     def done(num: int, job: list[str]) -> bool:
-        r = read_result(sweep_dir / str(num))
-        if r is None or r.status != "finished":
-            return False
-        if job_key(r.overrides) != job_key(job):
-            _fail(f"{sweep_dir / str(num)} holds another sweep's job ({' '.join(job_key(r.overrides))}); "
-                  "give another sweep.name")
+        try:
+            if sweep.finished_job(sweep_dir / str(num), job) is None:
+                return False
+        except ConfigError as exc:
+            _fail(str(exc))
         finished.add(num)
         return True
 
@@ -571,28 +439,12 @@ def _sweep(command: Command, overrides: list[str], flags: list[str]) -> int:
             except SystemExit as exc:   # Hydra reported an error of the sweeper or launcher; summarise what ran
                 status = exc.code if isinstance(exc.code, int) else 1
                 print(f"fluidrl: the sweep stopped (status {status}); the finished jobs are summarised", file=sys.stderr)
-        _app_function("run_sweep_summary")(sweep_dir, sweep_section)
+        sweep.run_sweep_summary(sweep_dir, base.sweep)
     except KeyboardInterrupt:
         print(f"fluidrl: interrupted; the finished jobs' results stay in {sweep_dir}; the same command resumes the "
               "sweep", file=sys.stderr)
         return EXIT_INTERRUPTED
     return status
-
-
-def _fixed(overrides: list[str]) -> list[str]:
-    """The overrides that are not sweeps (the config every job shares, less the swept keys)."""
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-    from hydra.errors import HydraException
-
-    parser = OverridesParser.create()
-    out = []
-    for ov in overrides:
-        try:
-            if not parser.parse_override(ov).is_sweep_override():
-                out.append(ov)
-        except HydraException:
-            _fail(f"cannot parse override {ov!r}")
-    return out
 
 
 if __name__ == "__main__":

@@ -174,7 +174,7 @@ def test_bad_input_is_refused_in_one_line(scratch: Path, monkeypatch: pytest.Mon
                                           name: str, line: str, first_words: str) -> None:
     monkeypatch.chdir(scratch / "cwd")
     # the memory rows are refused against a 16 GiB machine, whatever this one has
-    monkeypatch.setattr(app, "machine_memory", lambda: 16 * 2**30)
+    monkeypatch.setattr(app.configs, "machine_memory", lambda: 16 * 2**30)
     ran = []
     monkeypatch.setattr(cli, "_run", lambda *args: ran.append(args))
     before = _tree(scratch)

@@ -22,9 +22,9 @@ SOURCES = {"fluidrl": "fluidrl", "cli": "fluidrl.cli", "conf": "fluidrl.conf"}
 FORBIDDEN = {
     "log": None,                                   # None: no fluidrl module at all
     "runtime": None,
-    "solver": {"scenes", "rl", "bench", "log", "app", "play", "train", "sweep", "cli"},
-    "scenes": {"rl", "bench", "app", "play", "train", "sweep", "cli"},
-    "rl": {"bench", "app", "play", "train", "sweep", "cli"},
+    "solver": {"scenes", "rl", "bench", "log", "app", "sweep", "cli"},
+    "scenes": {"rl", "bench", "app", "sweep", "cli"},
+    "rl": {"bench", "app", "sweep", "cli"},
 }
 
 
@@ -108,7 +108,7 @@ def test_readme_layer_table_matches_the_imports() -> None:
     a layer that the rules above already cover."""
     table = _readme_table()
     for path, allowed in table.items():
-        layer = Path(path).stem                     # fluidrl/log -> log, fluidrl/app.py -> app, cli -> cli
+        layer = Path(path).stem                     # fluidrl/log -> log, fluidrl/runtime.py -> runtime, cli -> cli
         if not (ROOT / path).exists():
             assert layer in FORBIDDEN, f"README's layer table names {path}, which does not exist"
             continue

@@ -3,7 +3,7 @@
 # job (e.g. outputs/2026-11-01/14-03-12.482913-bench), so two runs started in the same second get
 # two directories; sweeps under outputs/multirun/, one subdirectory per job.
 # Selected from a primary config with `- override hydra/output: fluidrl`, which also brings the
-# run keys of every command to the top level (fluidrl.app.RunConfig, stored as run_keys):
+# run keys of every command to the top level (fluidrl.app.configs.RunConfig, stored as run_keys):
 #   overwrite: false   # true: run into a directory holding a finished run's results, replacing them
 defaults:
   - /run_keys@_global_

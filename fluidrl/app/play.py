@@ -10,10 +10,15 @@ unfinished run never takes a finished run's names.
 
 Every player of a ball game is driven by the same controller, each in its own (mirrored) frame,
 unless ``opponent`` names another one for the right player (a head-to-head game).
+
+:func:`play_overrides` resolves a learned controller on the command line, :func:`check_play` is
+everything the command checks before it runs, :func:`run_play` runs it from a composed config and
+:func:`run` from typed ones.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from dataclasses import asdict, dataclass
@@ -21,6 +26,11 @@ from pathlib import Path
 
 import numpy as np
 
+from omegaconf import DictConfig
+
+from fluidrl.app.configs import estimate_memory, override_value, run_config, top_level
+from fluidrl.app.runs import Results, check_run_dir, dumps_into, recorded, run_directory
+from fluidrl.app.scene import SHALLOW_KIND, scene_job
 from fluidrl.log.files import Interrupted, write_json_atomic
 from fluidrl.solver.config import ConfigError, _check
 
@@ -58,6 +68,81 @@ class PlayConfig:
         _check(self.seed >= 0, "seed", ">= 0 (episode k starts from seed + k)", self.seed)
         _check(self.record_every >= 1, "record_every", ">= 1", self.record_every)
         _check(1 <= self.video_fps <= 120, "video_fps", "in [1, 120]", self.video_fps)
+
+
+PLAY_KEYS = tuple(f.name for f in dataclasses.fields(PlayConfig))
+RESULTS = Results(("play.json",))
+
+
+def play_overrides(overrides: list[str]) -> list[str]:
+    """The command line of ``fluidrl play`` with a learned controller resolved: a shipped name
+    becomes its file (``fluidrl.controllers``), and the controller plays on the scene and grid it
+    was trained on unless the command line sets them (``scene=``, ``solver.nx=``, ``solver.ny=``)."""
+    from fluidrl.controllers import shipped_file
+
+    value = override_value(overrides, "controller")
+    if value is None or value in CONTROLLERS:
+        return overrides
+    path = shipped_file(value)
+    if path is not None:
+        overrides = [ov for ov in overrides if ov.partition("=")[0].lstrip("+") != "controller"]
+        overrides.append(f"controller={path}")
+    path = path or Path(value)
+    from fluidrl.rl.trainer import policy_file
+
+    if not policy_file(path).is_file():
+        return overrides   # play_job refuses it in one line
+    from fluidrl.rl.checkpoint import load
+
+    meta = load(policy_file(path), "controller")["meta"]
+    given = {ov.partition("=")[0].lstrip("+") for ov in overrides if "=" in ov}
+    if "scene" not in given and meta.get("scene"):
+        overrides = [f"scene={meta['scene']}", *overrides]
+    if meta.get("grid") and not given & {"solver.nx", "solver.ny"}:
+        overrides = [*overrides, f"solver.nx={meta['grid'][0]}", f"solver.ny={meta['grid'][1]}"]
+    return overrides
+
+
+def play_job(cfg: DictConfig):
+    """Typed (play, scene, reward, solver) configs of the ``play`` command (whose own keys sit at
+    the top level: ``fluidrl play controller=random video=true``)."""
+    scene, reward, solver = scene_job(cfg, ("scene", "reward", "solver", *PLAY_KEYS))
+    play = top_level(PlayConfig, cfg)
+    play.validate()
+    run_config(cfg)
+    from fluidrl.app.train import check_controller
+
+    for key in ("controller", "opponent"):
+        if getattr(play, key) not in (*CONTROLLERS, ""):
+            check_controller(getattr(play, key), scene, solver, key)
+    extra = {}
+    if play.video and scene.kind == SHALLOW_KIND:
+        raise ConfigError("video=true draws 2D frames; scene.kind=shallow_water is recorded in play.rrd only (video=false)")
+    if play.video:
+        # the frames of episode 0 are kept until the MP4 is written: FRAME_SCALE^2 RGB pixels a cell
+        from fluidrl.scenes.render import FRAME_SCALE
+
+        frames = scene.steps // max(1, round(1.0 / (solver.dt * play.video_fps))) + 1
+        extra["video=true"] = 3 * FRAME_SCALE**2 * solver.nx * solver.ny * frames
+    estimate_memory(solver, {"episodes": play.episodes}, extra)
+    return play, scene, reward, solver
+
+
+def check_play(cfg: DictConfig, directory: Path, key: str = "hydra.run.dir"):
+    """Everything ``fluidrl play`` checks before it runs: :func:`play_job` and the run directory."""
+    job = play_job(cfg)
+    check_run_dir(key, directory, RESULTS, run_config(cfg).overwrite)
+    return job
+
+
+def run_play(cfg: DictConfig, output_dir: str | Path) -> dict:
+    """Run ``fluidrl play``: episodes of a scene under a controller, metrics, recording, video."""
+    out = Path(output_dir)
+    play, scene, reward, solver = check_play(cfg, out)
+    with run_directory(out), recorded("play", cfg, out) as result:
+        result.value = run(play=play, scene=scene, reward=reward, solver=dumps_into(solver, out), output_dir=out)
+        result.metrics = {k: list(v) for k, v in result.value["summary"].items()}
+    return result.value
 
 
 def make_controller(name: str, scene, seed: int):
@@ -99,7 +184,7 @@ def announce_compilation(scene) -> None:
     """Say so before a 2D scene's first step compiles the solver's kernels (the first run on a machine)."""
     from fluidrl.solver import step_kernel_cached
 
-    if scene.kind != "shallow_water" and not step_kernel_cached(scene.fluid == "liquid"):
+    if scene.kind != SHALLOW_KIND and not step_kernel_cached(scene.fluid == "liquid"):
         print("compiling the solver's kernels for this kind of scene: first run only (1-2 minutes on 2 cores), "
               "then cached", flush=True)
 

@@ -14,24 +14,37 @@ The checkpoints, the metrics and the curve are replaced atomically after every i
 killed at any moment resumes (``resume=<run dir>``) from the last finished iteration, losing at
 most the one in progress. ``train.json`` appears when the run completes. A run stopped by Ctrl-C
 or an error keeps its recordings as ``*.partial.rrd`` (``*.partial.h5`` for the fields).
+
+:func:`check_train` is everything the command checks before it runs, :func:`run_train` runs it
+from a composed config and :func:`run` from typed ones.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import gc
 import json
 from dataclasses import asdict, replace
 from pathlib import Path
 
+from omegaconf import DictConfig
+
+from fluidrl.app.configs import compose, estimate_memory, run_config, to_typed, top_level
+from fluidrl.app.runs import Results, check_not_in_use, check_run_dir, dumps_into, recorded, run_directory
+from fluidrl.app.scene import SHALLOW_KIND, scene_common_reward, scene_job
 from fluidrl.log.files import Interrupted, write_json_atomic
 from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
 from fluidrl.runtime import ThreadPolicy, set_threads
+from fluidrl.scenes import TWO_PLAYER_KINDS
+from fluidrl.scenes.env import ACTION_SPACE
 from fluidrl.solver.config import ConfigError
 
 TASK_METRIC = {"balance": "distance", "music": "hit_share", "winwin": "crossings", "zerosum": "steps",
                "shallow_water": "success"}
 """The metric the progress bar and the curve show, and ``best.pt`` is chosen by, per scene kind."""
 LOWER_IS_BETTER = {"distance"}
+TRAIN_KEYS = tuple(f.name for f in dataclasses.fields(TrainConfig))
+RESULTS = Results(("trainer.pt",), holds="a training run", continue_hint="resume={dir} to continue it, ")
 
 
 def run_meta(scene, solver) -> dict:
@@ -40,15 +53,15 @@ def run_meta(scene, solver) -> dict:
 
 
 def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, reward, solver, output_dir: Path,
-        eval_reward=None, overwrite: bool = False) -> dict:
-    """Train; ``eval_reward`` (default: ``reward``) scores the evaluations. A directory that holds a
-    training run is refused unless ``train.resume`` continues it or ``overwrite`` replaces it."""
+        eval_reward=None) -> dict:
+    """Train into ``output_dir`` (into ``train.resume`` when it continues a run there); ``eval_reward``
+    (default: ``reward``) scores the evaluations."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from fluidrl.log.rerun_log import RerunLogger
     from fluidrl.rl.curves import plot_learning_curve
     from fluidrl.rl.trainer import Trainer
-    from fluidrl.scenes import TWO_PLAYER_KINDS, build_scene
+    from fluidrl.scenes import build_scene
     from fluidrl.rl.checkpoint import save_atomic
     from fluidrl.scenes.env import FluidVectorEnv, SelfPlayVectorEnv
     from fluidrl.scenes.evaluate import evaluate
@@ -58,11 +71,8 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     threads = set_threads(ThreadPolicy(solver.threads, train.torch_threads))
     out = Path(train.resume) if train.resume else Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    if not train.resume and not overwrite and (out / "trainer.pt").exists():
-        raise ConfigError(f"{out} already holds a training run; give resume={out} to continue it, another directory, "
-                          "or overwrite=true to replace it")
     two_player = scene.kind in TWO_PLAYER_KINDS
-    from fluidrl.play import announce_compilation
+    from fluidrl.app.play import announce_compilation
 
     announce_compilation(scene)
     # a ball game's T trajectories are both players of T / 2 games (one network, mirrored rows)
@@ -259,3 +269,103 @@ def check_controller(run_dir: str, scene, solver, key: str = "controller") -> No
         if isinstance(exc, KeyError):
             first = f"no entry {exc}"
         raise ConfigError(f"{key}: {policy_file(run_dir)} is not a fluidrl policy ({first[:160]})") from None
+
+
+# ----------------------------------------------------------------------------------------------
+# from a composed config
+# ----------------------------------------------------------------------------------------------
+def train_job(cfg: DictConfig):
+    """Typed (train, algo, policy, scene, reward, solver) configs of ``fluidrl train``; a resumed
+    run's checkpoint is checked against them here, before anything is built."""
+    scene, reward, solver = scene_job(cfg, ("scene", "reward", "solver", "policy", "algo", *TRAIN_KEYS))
+    train = top_level(TrainConfig, cfg)
+    train.validate()
+    policy = to_typed(PolicyConfig, cfg.policy, "policy")
+    policy.validate()
+    algo = to_typed(AlgoConfig, cfg.algo, "algo")
+    algo.validate()
+    if scene.kind in TWO_PLAYER_KINDS:
+        # both players of T / 2 games are the T trajectories (fluidrl.scenes.env.SelfPlayVectorEnv)
+        if algo.trajectories % 2:
+            raise ConfigError(f"algo.trajectories: an even number for a ball game (both players of T / 2 games), "
+                              f"got {algo.trajectories}")
+        if train.ray_workers:
+            raise ConfigError(f"ray_workers: 0 for a ball game (self-play samples locally), got {train.ray_workers}")
+    n_act = scene.sources if scene.kind == SHALLOW_KIND else ACTION_SPACE.shape[0]
+    what = "source depths" if scene.kind == SHALLOW_KIND else "track, tilt, on/off"
+    if policy.mean_init and len(policy.mean_init) != n_act:
+        raise ConfigError(f"policy.mean_init: empty or {n_act} values ({what}), got {list(policy.mean_init)}")
+    if len(policy.log_std_init) not in (1, n_act):
+        raise ConfigError(f"policy.log_std_init: one value or {n_act} ({what}), got {list(policy.log_std_init)}")
+    if policy.encoder != "none" and scene.observation != "field":
+        raise ConfigError(f"policy.encoder={policy.encoder} needs scene.observation=field (or policy=mlp)")
+    if train.pretrain:
+        _check_field_file(train.pretrain)
+    if train.resume:
+        from fluidrl.rl.checkpoint import check_meta, load
+
+        meta = load(Path(train.resume) / "trainer.pt", "resume")["meta"]
+        check_meta(meta, {"policy": dataclasses.asdict(policy), **run_meta(scene, solver), "seed": train.seed,
+                          "update_encoder": algo.update_encoder}, "resume")
+    run_config(cfg)
+    horizon = algo.horizon or scene.steps
+    samples = horizon * algo.trajectories
+    field = 4 * 2 * solver.nx * solver.ny if scene.observation == "field" else 0
+    # a rollout's sampled fields (float32, 2 x ny x nx each) are held as an array and as a tensor,
+    # and the autoencoder keeps ae_window - 1 iterations of them besides
+    estimate_memory(solver, {"algo.trajectories": algo.trajectories, "eval_episodes": train.eval_episodes},
+                    {"algo.horizon": field * samples * (algo.ae_window + 1)})
+    return train, algo, policy, scene, reward, solver
+
+
+def _check_field_file(path: str) -> None:
+    """Refuse a ``pretrain`` file that is not an HDF5 file of fields (``save_fields=true`` writes one)."""
+    import h5py
+
+    if not Path(path).is_file():
+        raise ConfigError(f"pretrain: no file {path}")
+    try:
+        with h5py.File(path, "r") as f:
+            ok = "field" in f and f["field"].ndim == 4
+    except OSError as exc:
+        raise ConfigError(f"pretrain: {path} is not an HDF5 file ({exc})") from None
+    if not ok:
+        raise ConfigError(f"pretrain: {path} holds no dataset 'field' of shape (samples, 2, ny, nx)")
+
+
+def check_train(cfg: DictConfig, directory: Path, key: str = "hydra.run.dir"):
+    """Everything ``fluidrl train`` checks before it runs: :func:`train_job`, the run directory
+    (a resumed run continues in its own, whose checkpoint is what it goes on from) and the resumed
+    run's directory."""
+    job = train_job(cfg)
+    resume = job[0].resume
+    continues = bool(resume) and directory.resolve() == Path(resume).resolve()
+    check_run_dir(key, directory, RESULTS, run_config(cfg).overwrite or continues)
+    if resume:
+        check_not_in_use("resume", Path(resume))
+    return job
+
+
+def compose_train(overrides: tuple[str, ...] | list[str] = ()):
+    """Compose ``conf/train.yaml`` with the overrides (its recipe included) and return the typed
+    (train, algo, policy, scene, reward, solver) configs of :func:`train_job`."""
+    return train_job(compose("train", overrides))
+
+
+def run_train(cfg: DictConfig, output_dir: str | Path, reraise: bool = True) -> dict | None:
+    """Run ``fluidrl train``: Algorithm 1 on a scene (:func:`run`). With ``reraise=False``
+    (a sweep's job) an error is recorded in ``result.json`` and None returned instead of raising."""
+    # a resumed run writes into the run it continues
+    out = Path(cfg.resume) if cfg.get("resume") else Path(output_dir)
+    train, algo, policy, scene, reward, solver = check_train(cfg, out)
+    # Evaluations score every run on one scale, the scene's own reward file (Tables 2-4's weights),
+    # whatever weights it trained on: the paper's rescaled reward of Section 5.5.
+    eval_reward = scene_common_reward(scene.name) or reward
+    with run_directory(out), recorded("train", cfg, out, reraise=reraise) as result:
+        result.value = run(train=train, algo=algo, policy=policy, scene=scene, reward=reward,
+                           solver=dumps_into(solver, Path(output_dir)), output_dir=Path(output_dir),
+                           eval_reward=eval_reward)
+        ev = result.value["eval"]
+        result.metrics = {k: [ev[k], ev[f"{k}_low"], ev[f"{k}_high"]] for k in ev if not k.endswith(("_low", "_high"))}
+        result.objective = float(ev.get("return", float("nan")))
+    return result.value if result.record.status == "finished" else None
