@@ -20,8 +20,9 @@ SOURCES = {"fluidrl": "fluidrl", "cli": "fluidrl.cli", "conf": "fluidrl.conf"}
 
 # The rules, each a layer and the fluidrl packages it must never import.
 FORBIDDEN = {
-    "log": None,                                   # None: no fluidrl module at all
+    "atomic": None,                                # None: no fluidrl module at all
     "runtime": None,
+    "log": {"runtime", "solver", "scenes", "rl", "bench", "app", "sweep", "cli", "controllers"},   # atomic alone
     "solver": {"scenes", "rl", "bench", "log", "app", "sweep", "cli"},
     "scenes": {"rl", "bench", "app", "sweep", "cli"},
     "rl": {"bench", "app", "sweep", "cli"},
@@ -117,7 +118,7 @@ def test_readme_layer_table_matches_the_imports() -> None:
         got = set(IMPORTS.get(layer, {}))
         assert got <= allowed, (f"README says {path} imports {sorted(allowed) or 'nothing'} of fluidrl, but it "
                                 f"imports {sorted(got)}: {IMPORTS.get(layer)}")
-    for layer in ("runtime.py", "log", "solver", "scenes", "bench"):
+    for layer in ("atomic.py", "runtime.py", "log", "solver", "scenes", "bench"):
         assert f"fluidrl/{layer}" in table, f"README's layer table has no row for fluidrl/{layer}"
 
 

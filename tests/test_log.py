@@ -103,7 +103,7 @@ def test_a_recording_that_did_not_finish_keeps_a_partial_name(tmp_path: Path) ->
 
 
 def test_atomic_text_leaves_no_temporary_and_the_usual_mode(tmp_path: Path) -> None:
-    from fluidrl.log.files import write_json_atomic
+    from fluidrl.atomic import write_json_atomic
 
     write_json_atomic(tmp_path / "a.json", {"x": 1})
     assert (tmp_path / "a.json").read_text() == '{\n  "x": 1\n}'
@@ -113,10 +113,22 @@ def test_atomic_text_leaves_no_temporary_and_the_usual_mode(tmp_path: Path) -> N
     assert [p.name for p in tmp_path.iterdir()] == ["a.json"]
 
 
+def test_an_atomic_write_that_fails_leaves_the_old_file_and_no_temporary(tmp_path: Path) -> None:
+    from fluidrl.atomic import atomic_path, write_text_atomic
+
+    write_text_atomic(tmp_path / "a.png", "old")
+    with pytest.raises(RuntimeError), atomic_path(tmp_path / "a.png", keep_suffix=True) as tmp:
+        assert tmp.name.startswith(".a.png.") and tmp.name.endswith(".tmp.png")   # the encoder reads the suffix
+        tmp.write_text("half")
+        raise RuntimeError("the encoder failed")
+    assert [p.name for p in tmp_path.iterdir()] == ["a.png"]
+    assert (tmp_path / "a.png").read_text() == "old"
+
+
 def test_stale_temporaries_are_kept_as_partial_or_removed(tmp_path: Path) -> None:
     from fluidrl.log.files import clean_stale_temporaries
 
-    for name in ("play.rrd.tmp", ".play.json.x1.tmp", "fields.h5.tmp", "play.tmp.mp4", "episodes/eval_00002.rrd.tmp",
+    for name in ("play.rrd.tmp", ".play.json.x1.tmp", "fields.h5.tmp", ".play.mp4.x2.tmp.mp4", "episodes/eval_00002.rrd.tmp",
                  "play.json"):
         (tmp_path / name).parent.mkdir(exist_ok=True)
         (tmp_path / name).write_text(name)

@@ -12,7 +12,6 @@ the default ``fluidrl train``'s, on its 80 x 48 training grid; seed 0, one episo
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 import sys
@@ -22,6 +21,8 @@ from pathlib import Path
 import imageio.v2 as imageio
 import imageio.v3 as iio
 import numpy as np
+
+from fluidrl.atomic import atomic_path
 
 HERE = Path(__file__).resolve().parent
 SCENE = "balance_smoke_ball"
@@ -53,9 +54,8 @@ def main() -> None:
         frames = [_half(f) for k, f in enumerate(imageio.get_reader(mp4)) if k % EVERY == 0]
         shutil.copyfile(mp4, HERE / f"{SCENE}.mp4")
     gif = HERE / f"{SCENE}.gif"
-    tmp_gif = gif.with_suffix(".tmp.gif")
-    iio.imwrite(tmp_gif, np.stack(frames), duration=round(1000 * EVERY / FPS), loop=0)
-    os.replace(tmp_gif, gif)
+    with atomic_path(gif, keep_suffix=True) as tmp_gif:
+        iio.imwrite(tmp_gif, np.stack(frames), duration=round(1000 * EVERY / FPS), loop=0)
     print(f"{gif} ({len(frames)} frames, {gif.stat().st_size / 1e6:.2f} MB); {HERE / f'{SCENE}.mp4'}")
 
 

@@ -19,19 +19,18 @@ everything the command checks before it runs, :func:`run_play` runs it from a co
 from __future__ import annotations
 
 import dataclasses
-import os
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-
 from omegaconf import DictConfig
 
 from fluidrl.app.configs import estimate_memory, override_value, run_config, top_level
 from fluidrl.app.runs import Results, check_run_dir, dumps_into, recorded, run_directory
 from fluidrl.app.scene import SHALLOW_KIND, scene_job
-from fluidrl.log.files import Interrupted, write_json_atomic
+from fluidrl.atomic import atomic_path, write_json_atomic
+from fluidrl.log.files import Interrupted
 from fluidrl.solver.config import ConfigError, _check
 
 CONTROLLERS = ("random", "scripted", "idle")
@@ -280,13 +279,12 @@ def _keep_partial(output_dir: Path, play: PlayConfig, scene, log, finished: dict
 
 
 def write_mp4(path: Path, frames: list[np.ndarray], fps: int) -> Path:
-    """H.264 MP4 through imageio's ffmpeg plugin, written to a temporary name and renamed."""
+    """H.264 MP4 through imageio's ffmpeg plugin, written atomically (:mod:`fluidrl.atomic`)."""
     import imageio.v2 as imageio
 
-    tmp = path.with_name(path.stem + ".tmp.mp4")
-    with imageio.get_writer(tmp, fps=fps, codec="libx264", quality=7, macro_block_size=8) as writer:
+    with atomic_path(path, keep_suffix=True) as tmp, imageio.get_writer(tmp, fps=fps, codec="libx264", quality=7,
+                                                                         macro_block_size=8) as writer:
         for f in frames:
             writer.append_data(f)
-    os.replace(tmp, path)
     return path
 

@@ -32,7 +32,8 @@ from omegaconf import DictConfig
 from fluidrl.app.configs import compose, estimate_memory, run_config, to_typed, top_level
 from fluidrl.app.runs import Results, check_not_in_use, check_run_dir, dumps_into, recorded, run_directory
 from fluidrl.app.scene import SHALLOW_KIND, scene_common_reward, scene_job
-from fluidrl.log.files import Interrupted, write_json_atomic
+from fluidrl.atomic import write_json_atomic
+from fluidrl.log.files import Interrupted
 from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
 from fluidrl.runtime import ThreadPolicy, set_threads
 from fluidrl.scenes import TWO_PLAYER_KINDS

@@ -16,13 +16,13 @@ start from seeds >= 2^31 in fluidrl). Run: ``python -m fluidrl.bench.pendulum [-
 from __future__ import annotations
 
 import argparse
-import json
-import os
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+
+from fluidrl.atomic import write_json_atomic
 
 STEPS = 100_000
 N_ENVS, N_STEPS = 2, 1024
@@ -135,9 +135,7 @@ def main(argv=None) -> dict:
                   f"median wall {np.median(w):.1f} s (1 torch thread)")
     out = {"settings": {"steps": STEPS, "n_envs": N_ENVS, "n_steps": N_STEPS, "eval_episodes": EVAL_EPISODES,
                         "torch_threads": 1}, "results": summary}
-    tmp = args.out / ".pendulum.json.tmp"
-    tmp.write_text(json.dumps(out, indent=2))
-    os.replace(tmp, args.out / "pendulum.json")
+    write_json_atomic(args.out / "pendulum.json", out)
     return out
 
 

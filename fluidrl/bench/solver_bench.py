@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-import json
 import os
 import platform
 import statistics
@@ -20,6 +19,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
+from fluidrl.atomic import atomic_path, write_json_atomic
 from fluidrl.bench import cases
 from fluidrl.bench.config import BenchConfig
 from fluidrl.solver import BatchSolver, FlowSpec, SolverConfig
@@ -138,10 +138,7 @@ def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path, scenes: dict
         pass
     results["wall_seconds"] = time.perf_counter() - t_start
     _print_table(results)
-    path = output_dir / "bench.json"
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(results, indent=1, default=float))
-    os.replace(tmp, path)
+    write_json_atomic(output_dir / "bench.json", results, indent=1, default=float)
     if bench.plot:
         _plot(results, output_dir / "bench_pareto.png")
     print(f"[bench] wrote {path} ({results['wall_seconds']:.0f} s)")
@@ -581,7 +578,6 @@ def _plot(results: dict, path: Path) -> None:
         ax.set_title(case, fontsize=9)
         ax.legend(fontsize=7)
     fig.tight_layout()
-    tmp = path.with_name(path.stem + ".tmp.png")
-    fig.savefig(tmp, dpi=110)
+    with atomic_path(path, keep_suffix=True) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
-    os.replace(tmp, path)

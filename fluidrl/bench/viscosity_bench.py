@@ -28,6 +28,7 @@ import dataclasses
 
 import numpy as np
 
+from fluidrl.atomic import atomic_path
 from fluidrl.scenes import build_scene
 from fluidrl.solver import BatchSolver, SolverConfig
 
@@ -212,8 +213,6 @@ def viscosity_table(res: dict):
 def viscosity_plot(res: dict, path) -> None:
     """Error against the viscosity stage's ms a member-step, per grid and metric: the viscous
     settings as points, the solver's other errors as horizontal lines (``bench_viscosity.png``)."""
-    import os
-
     import matplotlib
 
     matplotlib.use("Agg")
@@ -241,7 +240,6 @@ def viscosity_plot(res: dict, path) -> None:
             if gi == 0 and mi == 0:
                 ax.legend(fontsize=5)
     fig.tight_layout()
-    tmp = path.with_name(path.stem + ".tmp.png")
-    fig.savefig(tmp, dpi=110)
+    with atomic_path(path, keep_suffix=True) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
-    os.replace(tmp, path)

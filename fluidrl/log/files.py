@@ -1,8 +1,6 @@
-"""The files of a run directory: final results written atomically, one run at a time in a
-directory, and what an interrupted or killed run leaves behind.
+"""The files of a run directory: one run at a time in a directory, and what an interrupted or
+killed run leaves behind (results themselves are written through :mod:`fluidrl.atomic`).
 
-- :func:`atomic_write`, :func:`write_text_atomic`, :func:`write_json_atomic`: a results file appears complete under
-  its final name or not at all (a temporary file in the same directory, renamed over it);
 - :class:`RunDirLock`: an advisory lock (``flock``) held by the run writing into a directory, so a
   second run into it is refused; the kernel drops it when the process dies, kill -9 included;
 - :func:`clean_stale_temporaries`: a killed run's ``*.tmp`` files, taken in hand by the next run
@@ -13,14 +11,11 @@ directory, and what an interrupted or killed run leaves behind.
 
 from __future__ import annotations
 
-import contextlib
 import fcntl
-import json
 import os
-import tempfile
 from pathlib import Path
-from collections.abc import Iterator
-from typing import IO, Any
+
+from fluidrl.atomic import TMP
 
 LOCK_NAME = ".fluidrl.lock"
 """The lock file of a run directory (it stays; only the lock on it matters)."""
@@ -32,43 +27,6 @@ PARTIAL = ".partial"
 def partial_name(path: Path) -> Path:
     """``dir/play.rrd`` -> ``dir/play.partial.rrd``: the name of an unfinished run's file."""
     return path.with_name(f"{path.stem}{PARTIAL}{path.suffix}")
-
-
-@contextlib.contextmanager
-def atomic_write(path: str | os.PathLike, mode: str = "w") -> Iterator[IO]:
-    """Open a temporary file beside ``path`` for writing (``"w"`` text, ``"wb"`` bytes) and rename
-    it over ``path`` when the block ends without an exception.
-
-    A crash or a kill leaves the old file or none, never a truncated one, and a reader never sees
-    a half-written file. The directory is created if missing.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        # mkstemp makes the file private (0600); a results file gets the usual mode
-        umask = os.umask(0)
-        os.umask(umask)
-        os.fchmod(fd, 0o666 & ~umask)
-        with os.fdopen(fd, mode) as f:
-            yield f
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
-    """Write ``text`` to ``path`` through :func:`atomic_write`."""
-    with atomic_write(path) as f:
-        f.write(text)
-    return Path(path)
-
-
-def write_json_atomic(path: str | os.PathLike, data: Any, **dumps: Any) -> Path:
-    """:func:`write_text_atomic` of ``json.dumps(data, **dumps)`` (indent 2 unless given)."""
-    dumps.setdefault("indent", 2)
-    return write_text_atomic(path, json.dumps(data, **dumps))
 
 
 class RunDirLock:
@@ -130,8 +88,8 @@ def clean_stale_temporaries(directory: str | os.PathLike) -> list[str]:
     contents, except ``episodes/``); call only while holding its :class:`RunDirLock`.
 
     A recording's stream (``x.rrd.tmp``: every message logged before the kill, without the
-    footer) becomes ``x.partial.rrd``; any other ``*.tmp`` or ``*.tmp.mp4`` (half of an atomic
-    write) is removed.
+    footer) becomes ``x.partial.rrd``; any other temporary (``*.tmp``, or ``*.tmp.<suffix>``: half
+    of an atomic write, :mod:`fluidrl.atomic`) is removed.
 
     Returns:
         One line per file, ``"a -> b"`` or ``"a removed"``, for the run to report.
@@ -141,10 +99,10 @@ def clean_stale_temporaries(directory: str | os.PathLike) -> list[str]:
     for folder in (directory, directory / "episodes"):
         if not folder.is_dir():
             continue
-        # pathlib's * matches names starting with a dot (the atomic writers' temporaries) too;
-        # a video is encoded under x.tmp.mp4, whose suffix tells the encoder its container
-        for tmp in sorted({*folder.glob("*.tmp"), *folder.glob("*.tmp.mp4")}):
-            if tmp.name.endswith(".rrd.tmp") and not tmp.name.startswith("."):
+        # pathlib's * matches names starting with a dot (the atomic writer's temporaries) too;
+        # a figure or a video keeps its suffix after .tmp, which tells the encoder its format
+        for tmp in sorted({*folder.glob(f"*{TMP}"), *folder.glob(f"*{TMP}.*")}):
+            if tmp.name.endswith(f".rrd{TMP}") and not tmp.name.startswith("."):
                 target = partial_name(tmp.with_suffix(""))
                 os.replace(tmp, target)
                 done.append(f"{tmp.name} -> {target.name}")

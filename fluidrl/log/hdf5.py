@@ -8,13 +8,14 @@ file's root.
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import h5py
 import numpy as np
+
+from fluidrl.atomic import atomic_path, stream_name
 
 
 def write_h5(path: str | os.PathLike, arrays: Mapping[str, np.ndarray], attrs: Mapping[str, Any] | None = None) -> Path:
@@ -32,19 +33,11 @@ def write_h5(path: str | os.PathLike, arrays: Mapping[str, np.ndarray], attrs: M
         ``path`` as a Path.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            for name, array in arrays.items():
-                f.create_dataset(name, data=np.asarray(array))
-            for name, value in (attrs or {}).items():
-                f.attrs[name] = value
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
+        for name, array in arrays.items():
+            f.create_dataset(name, data=np.asarray(array))
+        for name, value in (attrs or {}).items():
+            f.attrs[name] = value
     return path
 
 
@@ -86,7 +79,7 @@ class ArrayAppender:
     def __init__(self, path: str | os.PathLike, name: str, attrs: Mapping[str, Any] | None = None):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.tmp = self.path.with_name(self.path.name + ".tmp")
+        self.tmp = stream_name(self.path)
         self.name = name
         self._file = h5py.File(self.tmp, "w")
         for key, value in (attrs or {}).items():

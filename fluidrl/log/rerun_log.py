@@ -21,6 +21,8 @@ from typing import Self
 import numpy as np
 import rerun as rr
 
+from fluidrl.atomic import stream_name
+
 
 class RerunLogger:
     """Writes one Rerun recording; the ``.rrd`` file appears only when :meth:`close` completes.
@@ -46,7 +48,7 @@ class RerunLogger:
         self.path = Path(path)
         if self.path.suffix != ".rrd":
             raise ValueError(f"RerunLogger path must end in .rrd, got {str(path)!r}")
-        self.tmp_path = self.path.with_suffix(".rrd.tmp")
+        self.tmp_path = stream_name(self.path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._stream = rr.RecordingStream(application_id, recording_id=recording_id or str(uuid.uuid4()))
         self._stream.save(self.tmp_path)

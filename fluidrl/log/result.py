@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from fluidrl.log.files import write_json_atomic
+from fluidrl.atomic import write_json_atomic
 
 RESULT_FILE = "result.json"
 SCHEMA = "fluidrl.result/1"

@@ -14,12 +14,12 @@ from typing import Any
 
 import torch
 
-from fluidrl.log.files import atomic_write
+from fluidrl.atomic import atomic_write
 from fluidrl.solver.config import ConfigError
 
 
 def save_atomic(obj: Any, path: Path) -> None:
-    """torch.save to ``path`` atomically (:func:`fluidrl.log.files.atomic_write`)."""
+    """torch.save to ``path`` atomically (:func:`fluidrl.atomic.atomic_write`)."""
     with atomic_write(path, "wb") as f:
         torch.save(obj, f)
 

@@ -3,22 +3,22 @@ their 95 % intervals, against samples."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 
+from fluidrl.atomic import atomic_path
+
 
 def _save(fig, path: Path, title: str) -> Path:
-    """Title, layout, and the PNG written to a temporary name and renamed."""
+    """Title, layout, and the PNG written atomically (:mod:`fluidrl.atomic`)."""
     import matplotlib.pyplot as plt
 
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=110)
+    with atomic_path(path, keep_suffix=True) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
-    os.replace(tmp, path)
     return path
 
 

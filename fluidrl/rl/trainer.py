@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from fluidrl.log.files import write_text_atomic
+from fluidrl.atomic import write_text_atomic
 from fluidrl.rl.checkpoint import check_meta, load, save_atomic
 from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
 from fluidrl.rl.networks import Policy, RunningNorm

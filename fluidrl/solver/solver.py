@@ -948,23 +948,15 @@ def advect_passive(field: np.ndarray, u: np.ndarray, v: np.ndarray, dt: float, d
 
 
 def _write_h5_atomically(path: Path, arrays: dict, attrs: dict) -> Path:
-    """Write ``arrays`` (dataset name -> array) and root ``attrs`` to ``path`` through a temporary
-    file in the same directory renamed over it, so a crash leaves no half-written dump."""
-    import tempfile
-
+    """Write ``arrays`` (dataset name -> array) and root ``attrs`` to ``path`` atomically
+    (:mod:`fluidrl.atomic`), so a crash leaves no half-written dump."""
     import h5py  # imported on first use: only a blow-up (or an explicit dump) needs it
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            for name, array in arrays.items():
-                f.create_dataset(name, data=np.asarray(array))
-            for name, value in attrs.items():
-                f.attrs[name] = value
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    from fluidrl.atomic import atomic_path
+
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
+        for name, array in arrays.items():
+            f.create_dataset(name, data=np.asarray(array))
+        for name, value in attrs.items():
+            f.attrs[name] = value
     return path

@@ -11,7 +11,7 @@ import math
 import os
 from pathlib import Path
 
-from fluidrl.log.files import write_json_atomic, write_text_atomic
+from fluidrl.atomic import atomic_path, write_json_atomic, write_text_atomic
 
 CURVE_KEYS = ("rollout/return", "eval/return")
 """The series each job contributes to the curves (from its metrics.csv)."""
@@ -59,10 +59,9 @@ def write_summary(sweep_dir: Path, summary: dict, jobs: list[dict], title: str) 
     files["rrd"] = _record(curves, sweep_dir / "curves.rrd")
     if summary["best"] is not None:
         link = sweep_dir / "best"
-        tmp = sweep_dir / ".best.tmp"
-        tmp.unlink(missing_ok=True)
-        os.symlink(summary["best"]["job"], tmp)   # relative: the sweep directory may move
-        os.replace(tmp, link)
+        with atomic_path(link) as tmp:
+            tmp.unlink()
+            os.symlink(summary["best"]["job"], tmp)   # relative: the sweep directory may move
         files["best"] = link
     return files
 
