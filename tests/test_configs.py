@@ -19,9 +19,13 @@ from hydra.errors import ConfigCompositionException
 from omegaconf import DictConfig, OmegaConf
 
 from fluidrl import app
+from fluidrl.app.play import PlayConfig
 from fluidrl.bench.config import BenchConfig
+from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
+from fluidrl.scenes.rewards import REWARDS
 from fluidrl.solver.config import ConfigError, SolverConfig
 from fluidrl.solver.spec import BodySpec
+from fluidrl.sweep.config import SweepConfig
 
 PRIMARY_CONFIGS: dict[str, Callable[[DictConfig], object]] = {"bench": app.bench_job, "play": app.play_job,
                                                               "train": app.train_job}
@@ -103,6 +107,58 @@ def test_bench_yaml_states_every_field_at_its_default() -> None:
     bench = app.bench_config(_compose("bench").bench)
     for key, body in bodies.items():
         assert dataclasses.asdict(getattr(bench, key)) == body
+
+
+TOP = ""
+"""The section of a command's own keys: the top level of its primary config."""
+
+DEFAULT_FILES: dict[type, tuple[str, str | None]] = {
+    SolverConfig: ("solver/default.yaml", None),     # named variant: liquid
+    BodySpec: ("body/ball.yaml", None),               # named variant: cross
+    PolicyConfig: ("policy/default.yaml", None),      # named variants: paper, mlp
+    AlgoConfig: ("algo/trpo.yaml", None),             # named variant: paper
+    BenchConfig: ("bench.yaml", "bench"),
+    SweepConfig: ("sweep/base.yaml", "sweep"),        # the other files are grids built on it
+    TrainConfig: ("train.yaml", TOP),                 # a scene's training recipe (conf/recipe/) is a named variant
+    PlayConfig: ("play.yaml", TOP),
+    **{schema: (f"reward/{kind}.yaml", None) for kind, schema in REWARDS.items()},
+}
+"""Each config schema and the one YAML file that states its defaults; every other file of its group
+is a named variant. The scene schemas have none: each conf/scene/*.yaml is a named scene."""
+
+
+def _differences(stated: dict, default: dict, prefix: str = "") -> list[str]:
+    out = []
+    for key, value in stated.items():
+        if isinstance(value, dict) and isinstance(default.get(key), dict):
+            out += _differences(value, default[key], f"{prefix}{key}.")
+        elif key not in default or value != default[key]:
+            out.append(f"{prefix}{key}: {value!r} in the YAML, {default.get(key, 'no such field')!r} in the dataclass")
+    return out
+
+
+@pytest.mark.parametrize("schema", list(DEFAULT_FILES), ids=lambda schema: schema.__name__)
+def test_the_default_yaml_of_a_schema_states_the_dataclass_defaults(schema: type) -> None:
+    """One source for each default: a value the default file states is the dataclass's default, so
+    an in-process ``Trainer(..., AlgoConfig(), ...)`` trains what ``fluidrl train`` trains."""
+    path, section = DEFAULT_FILES[schema]
+    data = _yaml_keys_and_values(path)
+    default = _defaults(schema)
+    stated = ({k: v for k, v in data.items() if k in default} if section == TOP else
+              data[section] if section else data)
+    assert stated, f"{path} states nothing of {schema.__name__}"
+    assert not _differences(stated, default), f"{path}: {_differences(stated, default)}"
+
+
+def test_every_registered_schema_has_its_default_file_or_is_a_scene() -> None:
+    from hydra.core.config_store import ConfigStore
+
+    from fluidrl.scenes import SCENE_KINDS, scene_classes
+
+    store = ConfigStore.instance()
+    registered = {OmegaConf.get_type(store.load(name).node) for name in store.list("") if name.endswith("_schema.yaml")}
+    scenes = {scene_classes(kind)[0] for kind in SCENE_KINDS}
+    assert registered - scenes <= set(DEFAULT_FILES), registered - scenes - set(DEFAULT_FILES)
 
 
 @pytest.mark.parametrize("option", ["ball", "cross"])

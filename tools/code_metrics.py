@@ -1,9 +1,9 @@
 """Size figures of the source, read with ``ast`` (nothing is imported or run).
 
-``python tools/code_metrics.py [--top N] [--rooms]`` prints the longest functions (lines from
-``def`` to the last line of the body), the longest argument lists (every parameter but ``self``
-and ``cls``) and, with ``--rooms``, which fluidrl modules each module or package imports.
-``docs/architecture.md`` quotes its output.
+``python tools/code_metrics.py [--top N] [--skip PREFIX ...] [--rooms]`` prints the longest
+functions (lines from ``def`` to the last line of the body), the longest argument lists (every
+parameter but ``self`` and ``cls``) of the files not under a skipped prefix and, with ``--rooms``,
+which fluidrl modules each module or package imports. ``docs/architecture.md`` quotes its output.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+"""The checkout measured (``--root`` measures another, e.g. an older worktree)."""
 SOURCES = ("fluidrl", "cli")
 INSTALLED_AS = {"fluidrl": "fluidrl", "cli": "fluidrl.cli"}
 
@@ -72,11 +73,16 @@ def rooms() -> dict[str, set[str]]:
 
 
 def main() -> None:
+    global ROOT
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--top", type=int, default=5)
+    ap.add_argument("--skip", action="append", default=[], help="leave out files under this path (repeatable)")
     ap.add_argument("--rooms", action="store_true")
+    ap.add_argument("--root", type=Path, default=ROOT, help="the checkout to measure")
     args = ap.parse_args()
-    rows = [(str(p.relative_to(ROOT)), *f) for p in source_files() for f in functions(p)]
+    ROOT = args.root.resolve()
+    rows = [(rel, *f) for p in source_files() for rel in [str(p.relative_to(ROOT))]
+            if not any(rel.startswith(prefix) for prefix in args.skip) for f in functions(p)]
     print("longest functions (lines):")
     for path, name, lines, _ in sorted(rows, key=lambda r: -r[2])[: args.top]:
         print(f"  {lines:4d}  {path}:{name}")

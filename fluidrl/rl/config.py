@@ -34,9 +34,10 @@ class PolicyConfig:
     hidden: list[int] = field(default_factory=lambda: [128, 64, 64, 32])
     """MLP widths fc1..fc4 (Fig. 6)."""
     activation: str = "tanh"
-    log_std_init: list[float] = field(default_factory=lambda: [-0.5])
+    log_std_init: list[float] = field(default_factory=lambda: [-1.2, -1.2, -0.5])
     """Initial log standard deviation of the state-independent Gaussian (actions live in [-1, 1]):
-    one value for every action output, or one per output."""
+    one value for every action output, or one per output. The default is a jet's (track, tilt,
+    on/off: ``conf/policy/default.yaml`` says why); another action size sets its own."""
     mean_init: list[float] = field(default_factory=list)
     """Initial mean of the Gaussian per action output (the MLP's last bias); empty: zeros. For a
     jet (track, tilt, on/off) a positive third value starts the jet mostly on."""
@@ -105,7 +106,7 @@ class AlgoConfig:
     scaled back until it is inside (0: no bound)."""
     ae_batch: int = 64
     ae_lr: float = 1.0e-3
-    ae_window: int = 1
+    ae_window: int = 3
     """Iterations of sampled fields Eq. 3's dataset holds: this one and the ae_window - 1 before it
     (kept in memory and in ``trainer.pt``, ~0.25 GB an iteration at 16 x 500 x 80 x 48)."""
     reward_scale: bool = True
