@@ -65,9 +65,6 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     from fluidrl.scenes import build_scene
     from fluidrl.rl.checkpoint import save_atomic
     from fluidrl.scenes.env import FluidVectorEnv, SelfPlayVectorEnv
-    from fluidrl.scenes.evaluate import evaluate
-    from fluidrl.scenes.scripted import scripted_controller
-    from fluidrl.scenes.record import log_scene_frame
 
     threads = set_threads(ThreadPolicy(solver.threads, train.torch_threads))
     out = Path(train.resume) if train.resume else Path(output_dir)
@@ -81,58 +78,10 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
            else FluidVectorEnv(build_scene(scene, reward, solver, batch=algo.trajectories)))
     horizon = algo.horizon or scene.steps
     metric = TASK_METRIC.get(scene.kind, "return")
-    eval_scenes: dict[str, object] = {}
-    # music trains on the one sheet of common random numbers and is scored on fresh sheets
-    fresh = replace(scene, fixed_sheet=False) if getattr(scene, "fixed_sheet", False) else scene
-
-    def recorded_evaluation(sc_eval, controllers, iteration: int, mode: str):
-        """The protocol's episodes, episode 0 recorded to episodes/eval_<k>_<mode>.rrd."""
-        rec = RerunLogger(out / "episodes" / f"eval_{iteration:05d}_{mode}.rrd",
-                          recording_id=f"{scene.name}-eval-{iteration}-{mode}")
-        ended = [False]
-
-        def on_step(s, res):
-            i = int(s.step_index[0])
-            if not ended[0] and i % train.record_every == 0:
-                rec.set_step(i, i * solver.dt)
-                log_scene_frame(rec, s, res, 0)
-            ended[0] = ended[0] or bool(res.terminated[0] or res.truncated[0])
-
-        with rec:   # an interrupted evaluation keeps eval_<k>.partial.rrd
-            return evaluate(sc_eval, controllers, seed=train.eval_seed, on_step=on_step)
-
-    def evaluator(act, iteration: int, mode: str) -> dict:
-        if not eval_scenes:
-            eval_scenes[""] = build_scene(fresh, eval_reward or reward, solver, batch=train.eval_episodes)
-            if fresh is not scene:
-                eval_scenes["sheet_"] = build_scene(scene, eval_reward or reward, solver, batch=train.eval_episodes)
-            if two_player:
-                eval_scenes["h2h_"] = build_scene(scene, eval_reward or reward, solver, batch=train.eval_episodes)
-        if two_player and mode == "sampled":   # earlier policies, for head-to-head games (fluidrl play opponent=...)
-            trainer_policy_copy(out / "policies" / f"policy_{iteration:05d}.pt")
-
-        def learned(obs, sc, agent):
-            return act(obs)
-
-        summary: dict = {}
-        for prefix, sc_eval in eval_scenes.items():
-            # self-play in a ball game (both players the learned policy); h2h_: the learned left
-            # player against the scripted right one; sheet_: music on its training sheet
-            controllers = [learned, scripted_controller(sc_eval)] if prefix == "h2h_" else [learned] * sc_eval.n_agents
-            result = (recorded_evaluation(sc_eval, controllers, iteration, mode) if not prefix
-                      else evaluate(sc_eval, controllers, seed=train.eval_seed))
-            summary.update({prefix + k: v for k, v in result.summary.items()})
-        return summary
-
+    evaluator = _evaluator(train, scene, eval_reward or reward, solver, out, snapshot=lambda path: save_atomic(
+        {"meta": trainer.meta, "state_dict": trainer.policy.state_dict()}, path))
     start = _next_iteration(out) if train.resume else 0
-    field_writer = None
-    if train.save_fields:
-        from fluidrl.log.hdf5 import ArrayAppender
-
-        name = "fields.h5" if not train.resume else f"fields_from_{start:05d}.h5"
-        field_writer = ArrayAppender(out / name, "field", attrs={"scene": scene.name, "config": json.dumps(
-            {"scene": asdict(scene), "solver": asdict(solver), "algo": asdict(algo), "train": asdict(train)}, default=str),
-            "units": "m/s, cell-centred (u, v), row 0 at the floor, zero outside a liquid"})
+    field_writer = _field_writer(train, algo, scene, solver, out, start) if train.save_fields else None
     rrd = "train.rrd" if not train.resume else f"train_from_{start:05d}.rrd"
     logger = RerunLogger(out / rrd, recording_id=f"{scene.name}-train-{train.seed}")
     sample = None
@@ -146,9 +95,6 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     trainer = Trainer(env, policy, algo, train, out, horizon, evaluate=evaluator,
                       meta={**run_meta(scene, solver), "seed": train.seed}, logger=logger, field_writer=field_writer,
                       sample=sample, task_metric=metric, lower_is_better=metric in LOWER_IS_BETTER)
-
-    def trainer_policy_copy(path: Path) -> None:
-        save_atomic({"meta": trainer.meta, "state_dict": trainer.policy.state_dict()}, path)
     if train.resume:
         trainer.restore(out)
     elif train.pretrain:
@@ -203,21 +149,10 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     logger.close()
     if field_writer is not None:
         field_writer.close()
-    history = trainer.history
     if plotted[0] != trainer.iteration:   # the last iteration's evaluation drew it already
-        plot_learning_curve(history, out / "learning_curve.png", title, metric)
-    last_eval = next((r for r in reversed(history) if "eval/return" in r), {})
-    summary = {
-        "scene": scene.name, "seed": train.seed, "iterations": trainer.iteration,
-        "samples": int(history[-1]["samples"]) if history else 0,
-        "wall_s": float(sum(v for r in history for k, v in r.items() if k.startswith("time/"))),
-        "threads": asdict(threads), "policy": asdict(policy), "algo": asdict(algo),
-        "reward": asdict(reward), "eval_reward": asdict(eval_reward or reward),
-        "eval": {k[5:]: v for k, v in last_eval.items() if k.startswith("eval/")},
-        "eval_mean": {k[10:]: v for k, v in last_eval.items() if k.startswith("eval_mean/")},
-        "best": trainer.best,
-        "run_dir": str(out),
-    }
+        plot_learning_curve(trainer.history, out / "learning_curve.png", title, metric)
+    summary = _summary(trainer, train, scene, out, {"threads": threads, "policy": policy, "algo": algo, "reward": reward,
+                                                      "eval_reward": eval_reward or reward})
     write_json_atomic(out / "train.json", summary)
     ev = summary["eval"]
     line = ", ".join(f"{k} {ev[k]:.3g} [{ev[k + '_low']:.3g}, {ev[k + '_high']:.3g}]" for k in ev
@@ -230,6 +165,91 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
               f"{b['metric']} {b['score']:.3g}")
     print(f"run: {out}  (fluidrl play controller={out} ...; rerun {out / rrd})")
     return summary
+
+
+def _evaluator(train: TrainConfig, scene, eval_reward, solver, out: Path, snapshot):
+    """The trainer's ``evaluate(act, iteration, mode)``: the protocol's episodes (``train.eval_episodes``
+    from ``train.eval_seed``) scored on ``eval_reward``, episode 0 recorded; a ball game also plays
+    head to head against the scripted player and keeps each sampled-mode policy through
+    ``snapshot(path)`` (``policies/policy_<k>.pt``, for ``fluidrl play opponent=...``)."""
+    from fluidrl.log.rerun_log import RerunLogger
+    from fluidrl.scenes import build_scene
+    from fluidrl.scenes.evaluate import evaluate
+    from fluidrl.scenes.record import log_scene_frame
+    from fluidrl.scenes.scripted import scripted_controller
+
+    two_player = scene.kind in TWO_PLAYER_KINDS
+    eval_scenes: dict[str, object] = {}
+    # music trains on the one sheet of common random numbers and is scored on fresh sheets
+    fresh = replace(scene, fixed_sheet=False) if getattr(scene, "fixed_sheet", False) else scene
+
+    def recorded_evaluation(sc_eval, controllers, iteration: int, mode: str):
+        """The protocol's episodes, episode 0 recorded to episodes/eval_<k>_<mode>.rrd."""
+        rec = RerunLogger(out / "episodes" / f"eval_{iteration:05d}_{mode}.rrd",
+                          recording_id=f"{scene.name}-eval-{iteration}-{mode}")
+        ended = [False]
+
+        def on_step(s, res):
+            i = int(s.step_index[0])
+            if not ended[0] and i % train.record_every == 0:
+                rec.set_step(i, i * solver.dt)
+                log_scene_frame(rec, s, res, 0)
+            ended[0] = ended[0] or bool(res.terminated[0] or res.truncated[0])
+
+        with rec:   # an interrupted evaluation keeps eval_<k>.partial.rrd
+            return evaluate(sc_eval, controllers, seed=train.eval_seed, on_step=on_step)
+
+    def evaluator(act, iteration: int, mode: str) -> dict:
+        if not eval_scenes:
+            eval_scenes[""] = build_scene(fresh, eval_reward, solver, batch=train.eval_episodes)
+            if fresh is not scene:
+                eval_scenes["sheet_"] = build_scene(scene, eval_reward, solver, batch=train.eval_episodes)
+            if two_player:
+                eval_scenes["h2h_"] = build_scene(scene, eval_reward, solver, batch=train.eval_episodes)
+        if two_player and mode == "sampled":   # earlier policies, for head-to-head games (fluidrl play opponent=...)
+            snapshot(out / "policies" / f"policy_{iteration:05d}.pt")
+
+        def learned(obs, sc, agent):
+            return act(obs)
+
+        summary: dict = {}
+        for prefix, sc_eval in eval_scenes.items():
+            # self-play in a ball game (both players the learned policy); h2h_: the learned left
+            # player against the scripted right one; sheet_: music on its training sheet
+            controllers = [learned, scripted_controller(sc_eval)] if prefix == "h2h_" else [learned] * sc_eval.n_agents
+            result = (recorded_evaluation(sc_eval, controllers, iteration, mode) if not prefix
+                      else evaluate(sc_eval, controllers, seed=train.eval_seed))
+            summary.update({prefix + k: v for k, v in result.summary.items()})
+        return summary
+
+    return evaluator
+
+
+def _field_writer(train: TrainConfig, algo: AlgoConfig, scene, solver, out: Path, start: int):
+    """The HDF5 file the sampled fields are appended to (``save_fields=true``), with the config that made them."""
+    from fluidrl.log.hdf5 import ArrayAppender
+
+    name = "fields.h5" if not train.resume else f"fields_from_{start:05d}.h5"
+    return ArrayAppender(out / name, "field", attrs={"scene": scene.name, "config": json.dumps(
+        {"scene": asdict(scene), "solver": asdict(solver), "algo": asdict(algo), "train": asdict(train)}, default=str),
+        "units": "m/s, cell-centred (u, v), row 0 at the floor, zero outside a liquid"})
+
+
+def _summary(trainer, train: TrainConfig, scene, out: Path, configs: dict) -> dict:
+    """``train.json``: the run's size and time, ``configs`` (name -> dataclass), the last evaluation
+    (sampled and mean action) and the best one."""
+    history = trainer.history
+    last_eval = next((r for r in reversed(history) if "eval/return" in r), {})
+    return {
+        "scene": scene.name, "seed": train.seed, "iterations": trainer.iteration,
+        "samples": int(history[-1]["samples"]) if history else 0,
+        "wall_s": float(sum(v for r in history for k, v in r.items() if k.startswith("time/"))),
+        **{name: asdict(config) for name, config in configs.items()},
+        "eval": {k[5:]: v for k, v in last_eval.items() if k.startswith("eval/")},
+        "eval_mean": {k[10:]: v for k, v in last_eval.items() if k.startswith("eval_mean/")},
+        "best": trainer.best,
+        "run_dir": str(out),
+    }
 
 
 def _vector_env(scene, reward, solver, batch: int):
