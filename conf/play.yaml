@@ -1,6 +1,6 @@
 # fluidrl play: episodes of a scene under a controller; task metrics and frames per second on the
 # terminal, a Rerun recording (and with play.video=true an MP4) in the run's directory.
-# The top-level keys besides solver/reward/scene equal the fields of fluidrl.app.play.PlayConfig:
+# The top-level keys besides solver/reward/scene equal the fields of fluidrl.app.configs.PlayConfig:
 # `fluidrl play scene=music controller=random episodes=20 video=true`.
 defaults:
   - solver: default

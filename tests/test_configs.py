@@ -19,7 +19,7 @@ from hydra.errors import ConfigCompositionException
 from omegaconf import DictConfig, OmegaConf
 
 from fluidrl import app
-from fluidrl.app.play import PlayConfig
+from fluidrl.app.configs import PlayConfig
 from fluidrl.bench.config import BenchConfig
 from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
 from fluidrl.scenes.rewards import REWARDS

@@ -1,5 +1,6 @@
-"""Config registration and typing: the structured schemas, one section to one typed object, and
-the checks every command shares (the dump directory, the memory a run will hold).
+"""Config registration and typing: the structured schemas, the application's own (the run keys of
+every command, ``fluidrl play``'s keys), one section to one typed object, and the checks every
+command shares (the dump directory, the memory a run will hold).
 
 Importing this module registers the structured schemas with Hydra's ConfigStore:
 
@@ -38,7 +39,7 @@ from fluidrl.bench.config import BenchConfig
 from fluidrl.rl.config import AlgoConfig, PolicyConfig
 from fluidrl.scenes import SCENE_KINDS, scene_classes
 from fluidrl.scenes.rewards import REWARDS
-from fluidrl.solver.config import ConfigError, SolverConfig, check_finite
+from fluidrl.solver.config import ConfigError, SolverConfig, _check, check_finite
 from fluidrl.solver.spec import BodySpec
 from fluidrl.sweep.config import SweepConfig
 
@@ -58,6 +59,44 @@ class RunConfig:
 
 
 RUN_KEYS = tuple(f.name for f in dataclasses.fields(RunConfig))
+
+CONTROLLERS = ("random", "scripted", "idle")
+
+
+@dataclass
+class PlayConfig:
+    controller: str = "scripted"
+    """random | scripted | idle | a ``fluidrl train`` run directory (its ``best.pt``, else its
+    ``policy.pt``, in the mode the file names; the scene and grid are the run's unless overridden)
+    or one of its policy files (``policies/policy_<k>.pt``)."""
+    opponent: str = ""
+    """A ball game's right player: empty for the same controller as the left one, else any value
+    ``controller`` takes (a head-to-head game: ``controller=<run> opponent=scripted``)."""
+    episodes: int = 4
+    seed: int = 0
+    record: bool = True
+    record_every: int = 2
+    video: bool = False
+    video_fps: int = 25
+    realtime: bool = False
+
+    def validate(self) -> None:
+        for key in ("controller", "opponent"):
+            name = getattr(self, key)
+            if name in CONTROLLERS or (key == "opponent" and not name):
+                continue
+            path = Path(name)
+            if not ((path / "policy.pt").is_file() or (path.suffix == ".pt" and path.is_file())):
+                raise ConfigError(f"{key} must be one of {CONTROLLERS}, a run directory with a trained policy.pt "
+                                  f"(fluidrl train writes one) or a policy file{' or empty' if key == 'opponent' else ''}, "
+                                  f"got {name!r}")
+        _check(1 <= self.episodes <= 256, "episodes", "in [1, 256]", self.episodes)
+        _check(self.seed >= 0, "seed", ">= 0 (episode k starts from seed + k)", self.seed)
+        _check(self.record_every >= 1, "record_every", ">= 1", self.record_every)
+        _check(1 <= self.video_fps <= 120, "video_fps", "in [1, 120]", self.video_fps)
+
+
+PLAY_KEYS = tuple(f.name for f in dataclasses.fields(PlayConfig))
 
 
 def run_config(cfg: DictConfig) -> RunConfig:

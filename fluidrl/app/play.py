@@ -18,58 +18,20 @@ everything the command checks before it runs, :func:`run_play` runs it from a co
 
 from __future__ import annotations
 
-import dataclasses
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 from omegaconf import DictConfig
 
-from fluidrl.app.configs import estimate_memory, override_value, run_config, top_level
+from fluidrl.app.configs import CONTROLLERS, PLAY_KEYS, PlayConfig, estimate_memory, override_value, run_config, top_level
 from fluidrl.app.runs import Results, check_run_dir, dumps_into, recorded, run_directory
-from fluidrl.app.scene import SHALLOW_KIND, scene_job
+from fluidrl.app.scene import SHALLOW_KIND, announce_compilation, scene_job
 from fluidrl.atomic import atomic_path, write_json_atomic
 from fluidrl.log.files import Interrupted
-from fluidrl.solver.config import ConfigError, _check
+from fluidrl.solver.config import ConfigError
 
-CONTROLLERS = ("random", "scripted", "idle")
-
-
-@dataclass
-class PlayConfig:
-    controller: str = "scripted"
-    """random | scripted | idle | a ``fluidrl train`` run directory (its ``best.pt``, else its
-    ``policy.pt``, in the mode the file names; the scene and grid are the run's unless overridden)
-    or one of its policy files (``policies/policy_<k>.pt``)."""
-    opponent: str = ""
-    """A ball game's right player: empty for the same controller as the left one, else any value
-    ``controller`` takes (a head-to-head game: ``controller=<run> opponent=scripted``)."""
-    episodes: int = 4
-    seed: int = 0
-    record: bool = True
-    record_every: int = 2
-    video: bool = False
-    video_fps: int = 25
-    realtime: bool = False
-
-    def validate(self) -> None:
-        for key in ("controller", "opponent"):
-            name = getattr(self, key)
-            if name in CONTROLLERS or (key == "opponent" and not name):
-                continue
-            path = Path(name)
-            if not ((path / "policy.pt").is_file() or (path.suffix == ".pt" and path.is_file())):
-                raise ConfigError(f"{key} must be one of {CONTROLLERS}, a run directory with a trained policy.pt "
-                                  f"(fluidrl train writes one) or a policy file{' or empty' if key == 'opponent' else ''}, "
-                                  f"got {name!r}")
-        _check(1 <= self.episodes <= 256, "episodes", "in [1, 256]", self.episodes)
-        _check(self.seed >= 0, "seed", ">= 0 (episode k starts from seed + k)", self.seed)
-        _check(self.record_every >= 1, "record_every", ">= 1", self.record_every)
-        _check(1 <= self.video_fps <= 120, "video_fps", "in [1, 120]", self.video_fps)
-
-
-PLAY_KEYS = tuple(f.name for f in dataclasses.fields(PlayConfig))
 RESULTS = Results(("play.json",))
 
 
@@ -102,6 +64,37 @@ def play_overrides(overrides: list[str]) -> list[str]:
     return overrides
 
 
+def run_meta(scene, solver) -> dict:
+    """What a checkpoint must agree with: the scene, its observation and the grid."""
+    return {"scene": scene.name, "observation": scene.observation, "grid": [solver.nx, solver.ny]}
+
+
+def check_controller(run_dir: str, scene, solver, key: str = "controller") -> None:
+    """Refuse, in one line, a run directory whose policy was trained on another scene or grid."""
+    from fluidrl.rl.checkpoint import load
+    from fluidrl.rl.trainer import policy_file
+
+    data = load(policy_file(run_dir), key)
+    meta = data["meta"]
+    want = run_meta(scene, solver)
+    for entry, value in want.items():
+        if meta.get(entry) != value:
+            saved = meta.get(entry)
+            hint = f"solver.nx={saved[0]} solver.ny={saved[1]}" if entry == "grid" and saved else f"{entry}={saved}"
+            raise ConfigError(f"{key}: {run_dir} was trained with {entry}={saved!r}, this config gives {value!r} "
+                              f"(add {hint})")
+    # build the network and load its weights now, so a file that is not a policy is refused here
+    from fluidrl.rl.trainer import load_policy
+
+    try:
+        load_policy(Path(run_dir))
+    except Exception as exc:    # a checkpoint of something else: missing entries, other shapes
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        if isinstance(exc, KeyError):
+            first = f"no entry {exc}"
+        raise ConfigError(f"{key}: {policy_file(run_dir)} is not a fluidrl policy ({first[:160]})") from None
+
+
 def play_job(cfg: DictConfig):
     """Typed (play, scene, reward, solver) configs of the ``play`` command (whose own keys sit at
     the top level: ``fluidrl play controller=random video=true``)."""
@@ -109,8 +102,6 @@ def play_job(cfg: DictConfig):
     play = top_level(PlayConfig, cfg)
     play.validate()
     run_config(cfg)
-    from fluidrl.app.train import check_controller
-
     for key in ("controller", "opponent"):
         if getattr(play, key) not in (*CONTROLLERS, ""):
             check_controller(getattr(play, key), scene, solver, key)
@@ -177,15 +168,6 @@ def trained_controller(run_dir: Path, seed: int = 0):
             return policy.act(obs, deterministic=not sampled, generator=noise)
 
     return act
-
-
-def announce_compilation(scene) -> None:
-    """Say so before a 2D scene's first step compiles the solver's kernels (the first run on a machine)."""
-    from fluidrl.solver import step_kernel_cached
-
-    if scene.kind != SHALLOW_KIND and not step_kernel_cached(scene.fluid == "liquid"):
-        print("compiling the solver's kernels for this kind of scene: first run only (1-2 minutes on 2 cores), "
-              "then cached", flush=True)
 
 
 def run(play: PlayConfig, scene, reward, solver, output_dir: Path) -> dict:

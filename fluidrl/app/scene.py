@@ -8,7 +8,8 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from fluidrl.app.configs import CONFIG_MODULE, check_dump_dir, compose, refuse_unknown_sections, solver_config, to_typed
+from fluidrl.app.configs import (CONFIG_MODULE, PLAY_KEYS, check_dump_dir, compose, refuse_unknown_sections,
+                                 solver_config, to_typed)
 from fluidrl.scenes import SCENE_KINDS, scene_classes
 from fluidrl.scenes.rewards import REWARDS
 from fluidrl.solver.config import ConfigError
@@ -69,8 +70,6 @@ def _scene_config(kind: str, cfg_scene: Any):
 def compose_scene(scene: str, overrides: tuple[str, ...] | list[str] = ()):
     """Compose ``conf/play.yaml`` with ``scene=<scene>`` and the overrides (Hydra's compose API),
     and return the typed (scene, reward, solver) configs."""
-    from fluidrl.app.play import PLAY_KEYS
-
     cfg = compose("play", [f"scene={scene}", *overrides])
     return scene_job(cfg, ("scene", "reward", "solver", *PLAY_KEYS))
 
@@ -123,3 +122,12 @@ def make_parallel_env(scene: str = "ballgame_winwin", overrides: tuple[str, ...]
     from fluidrl.scenes.multi import FluidParallelEnv
 
     return FluidParallelEnv(make_scene(scene, overrides, 1), render_mode=render_mode)
+
+
+def announce_compilation(scene) -> None:
+    """Say so before a 2D scene's first step compiles the solver's kernels (the first run on a machine)."""
+    from fluidrl.solver import step_kernel_cached
+
+    if scene.kind != SHALLOW_KIND and not step_kernel_cached(scene.fluid == "liquid"):
+        print("compiling the solver's kernels for this kind of scene: first run only (1-2 minutes on 2 cores), "
+              "then cached", flush=True)

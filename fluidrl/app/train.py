@@ -30,8 +30,9 @@ from pathlib import Path
 from omegaconf import DictConfig
 
 from fluidrl.app.configs import compose, estimate_memory, run_config, to_typed, top_level
+from fluidrl.app.play import run_meta
 from fluidrl.app.runs import Results, check_not_in_use, check_run_dir, dumps_into, recorded, run_directory
-from fluidrl.app.scene import SHALLOW_KIND, scene_common_reward, scene_job
+from fluidrl.app.scene import SHALLOW_KIND, announce_compilation, scene_common_reward, scene_job
 from fluidrl.atomic import write_json_atomic
 from fluidrl.log.files import Interrupted
 from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
@@ -46,11 +47,6 @@ TASK_METRIC = {"balance": "distance", "music": "hit_share", "winwin": "crossings
 LOWER_IS_BETTER = {"distance"}
 TRAIN_KEYS = tuple(f.name for f in dataclasses.fields(TrainConfig))
 RESULTS = Results(("trainer.pt",), holds="a training run", continue_hint="resume={dir} to continue it, ")
-
-
-def run_meta(scene, solver) -> dict:
-    """What a checkpoint must agree with: the scene, its observation and the grid."""
-    return {"scene": scene.name, "observation": scene.observation, "grid": [solver.nx, solver.ny]}
 
 
 def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, reward, solver, output_dir: Path,
@@ -70,8 +66,6 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     out = Path(train.resume) if train.resume else Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
     two_player = scene.kind in TWO_PLAYER_KINDS
-    from fluidrl.app.play import announce_compilation
-
     announce_compilation(scene)
     # a ball game's T trajectories are both players of T / 2 games (one network, mirrored rows)
     env = (SelfPlayVectorEnv(build_scene(scene, reward, solver, batch=algo.trajectories // 2)) if two_player
@@ -264,32 +258,6 @@ def _next_iteration(out: Path) -> int:
     from fluidrl.rl.checkpoint import load
 
     return int(load(out / "trainer.pt", "resume")["iteration"])
-
-
-def check_controller(run_dir: str, scene, solver, key: str = "controller") -> None:
-    """Refuse, in one line, a run directory whose policy was trained on another scene or grid."""
-    from fluidrl.rl.checkpoint import load
-    from fluidrl.rl.trainer import policy_file
-
-    data = load(policy_file(run_dir), key)
-    meta = data["meta"]
-    want = run_meta(scene, solver)
-    for entry, value in want.items():
-        if meta.get(entry) != value:
-            saved = meta.get(entry)
-            hint = f"solver.nx={saved[0]} solver.ny={saved[1]}" if entry == "grid" and saved else f"{entry}={saved}"
-            raise ConfigError(f"{key}: {run_dir} was trained with {entry}={saved!r}, this config gives {value!r} "
-                              f"(add {hint})")
-    # build the network and load its weights now, so a file that is not a policy is refused here
-    from fluidrl.rl.trainer import load_policy
-
-    try:
-        load_policy(Path(run_dir))
-    except Exception as exc:    # a checkpoint of something else: missing entries, other shapes
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        if isinstance(exc, KeyError):
-            first = f"no entry {exc}"
-        raise ConfigError(f"{key}: {policy_file(run_dir)} is not a fluidrl policy ({first[:160]})") from None
 
 
 # ----------------------------------------------------------------------------------------------
