@@ -51,6 +51,18 @@ def test_every_command_has_help(tmp_path: Path, command: str, monkeypatch: pytes
     assert not (tmp_path / "outputs").exists()
 
 
+
+def test_the_command_reference_documents_every_command() -> None:
+    """docs/api.md is the one reference for the commands: a section for each, and each summary line
+    of the reference's list is the one ``fluidrl --help`` prints (the README only links to it)."""
+    from fluidrl.cli.main import COMMANDS
+
+    api = (Path(__file__).resolve().parents[1] / "docs" / "api.md").read_text()
+    for name, command in COMMANDS.items():
+        assert f"### `fluidrl {name}`" in api, f"docs/api.md has no section for fluidrl {name}"
+        listed = [line for line in api.splitlines() if line.startswith(f"fluidrl {name} ")]
+        assert listed and listed[0].split("# ", 1)[1] == command.summary, (listed, command.summary)
+
 @pytest.mark.parametrize(
     ("args", "key"),
     [
