@@ -147,6 +147,20 @@ def test_cli_trains_resumes_and_plays(cli_run: Path, tmp_path: Path) -> None:
     assert "frames/s" in r.stdout
 
 
+def test_a_run_refuses_a_training_run_directory_as_the_command_line_does(tmp_path: Path) -> None:
+    """The run checks its directory with the same function as the CLI's pre-check (a run started
+    from Python, or a directory filled between the check and the run, is refused the same way)."""
+    from fluidrl import app
+    from fluidrl.app.configs import compose
+
+    (tmp_path / "trainer.pt").write_bytes(b"")
+    with pytest.raises(ConfigError, match="already holds a training run"):
+        app.run_train(compose("train", CLI_TINY), tmp_path)
+    with pytest.raises(ConfigError, match="already holds a training run"):
+        app.check_train(compose("train", CLI_TINY), tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["trainer.pt"]   # refused before anything was written
+
+
 @pytest.mark.parametrize(("args", "key"), [
     (["play", "controller={run}", "solver.nx=80", "solver.ny=48"], "solver.nx=40"),   # another grid than the run's
     (["train", *CLI_TINY, "policy.features=8", "resume={run}"], "policy"),     # another network
