@@ -88,13 +88,16 @@ COMMANDS = {
     ),
 }
 
+
 def _app_function(name: str) -> Callable[..., Any]:
     from fluidrl import app
 
     return getattr(app, name)
 
 
-# Hydra options passed through to @hydra.main, with whether each takes a value.
+# Hydra options passed through to @hydra.main, with whether each takes a value: a subset of Hydra's
+# own on purpose, since the others (--config-path, --config-dir, --info, ...) would run another
+# config than the installed one, or skip the checks.
 _HYDRA_FLAGS = {
     "-m": False,
     "--multirun": False,

@@ -138,7 +138,7 @@ def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path, scenes: dict
         pass
     results["wall_seconds"] = time.perf_counter() - t_start
     _print_table(results)
-    write_json_atomic(output_dir / "bench.json", results, indent=1, default=float)
+    path = write_json_atomic(output_dir / "bench.json", results, indent=1, default=float)
     if bench.plot:
         _plot(results, output_dir / "bench_pareto.png")
     print(f"[bench] wrote {path} ({results['wall_seconds']:.0f} s)")
