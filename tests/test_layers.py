@@ -20,11 +20,12 @@ SOURCES = {"fluidrl": "fluidrl", "cli": "fluidrl.cli", "conf": "fluidrl.conf"}
 
 # The rules, each a layer and the fluidrl packages it must never import.
 FORBIDDEN = {
-    "log": None,                                   # None: no fluidrl module at all
+    "atomic": None,                                # None: no fluidrl module at all
     "runtime": None,
-    "solver": {"scenes", "rl", "bench", "log", "app", "play", "train", "sweep", "cli"},
-    "scenes": {"rl", "bench", "app", "play", "train", "sweep", "cli"},
-    "rl": {"bench", "app", "play", "train", "sweep", "cli"},
+    "log": {"runtime", "solver", "scenes", "rl", "bench", "app", "sweep", "cli", "controllers"},   # atomic alone
+    "solver": {"scenes", "rl", "bench", "log", "app", "sweep", "cli"},
+    "scenes": {"rl", "bench", "app", "sweep", "cli"},
+    "rl": {"bench", "app", "sweep", "cli"},
 }
 
 
@@ -108,7 +109,7 @@ def test_readme_layer_table_matches_the_imports() -> None:
     a layer that the rules above already cover."""
     table = _readme_table()
     for path, allowed in table.items():
-        layer = Path(path).stem                     # fluidrl/log -> log, fluidrl/app.py -> app, cli -> cli
+        layer = Path(path).stem                     # fluidrl/log -> log, fluidrl/runtime.py -> runtime, cli -> cli
         if not (ROOT / path).exists():
             assert layer in FORBIDDEN, f"README's layer table names {path}, which does not exist"
             continue
@@ -117,7 +118,7 @@ def test_readme_layer_table_matches_the_imports() -> None:
         got = set(IMPORTS.get(layer, {}))
         assert got <= allowed, (f"README says {path} imports {sorted(allowed) or 'nothing'} of fluidrl, but it "
                                 f"imports {sorted(got)}: {IMPORTS.get(layer)}")
-    for layer in ("runtime.py", "log", "solver", "scenes", "bench"):
+    for layer in ("atomic.py", "runtime.py", "log", "solver", "scenes", "bench"):
         assert f"fluidrl/{layer}" in table, f"README's layer table has no row for fluidrl/{layer}"
 
 

@@ -10,54 +10,129 @@ unfinished run never takes a finished run's names.
 
 Every player of a ball game is driven by the same controller, each in its own (mirrored) frame,
 unless ``opponent`` names another one for the right player (a head-to-head game).
+
+:func:`play_overrides` resolves a learned controller on the command line, :func:`check_play` is
+everything the command checks before it runs, :func:`run_play` runs it from a composed config and
+:func:`run` from typed ones.
 """
 
 from __future__ import annotations
 
-import os
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
+from omegaconf import DictConfig
 
-from fluidrl.log.files import Interrupted, write_json_atomic
-from fluidrl.solver.config import ConfigError, _check
+from fluidrl.app.configs import CONTROLLERS, PLAY_KEYS, PlayConfig, estimate_memory, override_value, run_config, top_level
+from fluidrl.app.runs import Results, check_run_dir, dumps_into, recorded, run_directory
+from fluidrl.app.scene import SHALLOW_KIND, announce_compilation, scene_job
+from fluidrl.atomic import atomic_path, write_json_atomic
+from fluidrl.log.files import Interrupted
+from fluidrl.solver.config import ConfigError
 
-CONTROLLERS = ("random", "scripted", "idle")
+RESULTS = Results(("play.json",))
 
 
-@dataclass
-class PlayConfig:
-    controller: str = "scripted"
-    """random | scripted | idle | a ``fluidrl train`` run directory (its ``best.pt``, else its
-    ``policy.pt``, in the mode the file names; the scene and grid are the run's unless overridden)
-    or one of its policy files (``policies/policy_<k>.pt``)."""
-    opponent: str = ""
-    """A ball game's right player: empty for the same controller as the left one, else any value
-    ``controller`` takes (a head-to-head game: ``controller=<run> opponent=scripted``)."""
-    episodes: int = 4
-    seed: int = 0
-    record: bool = True
-    record_every: int = 2
-    video: bool = False
-    video_fps: int = 25
-    realtime: bool = False
+def play_overrides(overrides: list[str]) -> list[str]:
+    """The command line of ``fluidrl play`` with a learned controller resolved: a shipped name
+    becomes its file (``fluidrl.controllers``), and the controller plays on the scene and grid it
+    was trained on unless the command line sets them (``scene=``, ``solver.nx=``, ``solver.ny=``)."""
+    from fluidrl.controllers import shipped_file
 
-    def validate(self) -> None:
-        for key in ("controller", "opponent"):
-            name = getattr(self, key)
-            if name in CONTROLLERS or (key == "opponent" and not name):
-                continue
-            path = Path(name)
-            if not ((path / "policy.pt").is_file() or (path.suffix == ".pt" and path.is_file())):
-                raise ConfigError(f"{key} must be one of {CONTROLLERS}, a run directory with a trained policy.pt "
-                                  f"(fluidrl train writes one) or a policy file{' or empty' if key == 'opponent' else ''}, "
-                                  f"got {name!r}")
-        _check(1 <= self.episodes <= 256, "episodes", "in [1, 256]", self.episodes)
-        _check(self.seed >= 0, "seed", ">= 0 (episode k starts from seed + k)", self.seed)
-        _check(self.record_every >= 1, "record_every", ">= 1", self.record_every)
-        _check(1 <= self.video_fps <= 120, "video_fps", "in [1, 120]", self.video_fps)
+    value = override_value(overrides, "controller")
+    if value is None or value in CONTROLLERS:
+        return overrides
+    path = shipped_file(value)
+    if path is not None:
+        overrides = [ov for ov in overrides if ov.partition("=")[0].lstrip("+") != "controller"]
+        overrides.append(f"controller={path}")
+    path = path or Path(value)
+    from fluidrl.rl.trainer import policy_file
+
+    if not policy_file(path).is_file():
+        return overrides   # play_job refuses it in one line
+    from fluidrl.rl.checkpoint import load
+
+    meta = load(policy_file(path), "controller")["meta"]
+    given = {ov.partition("=")[0].lstrip("+") for ov in overrides if "=" in ov}
+    if "scene" not in given and meta.get("scene"):
+        overrides = [f"scene={meta['scene']}", *overrides]
+    if meta.get("grid") and not given & {"solver.nx", "solver.ny"}:
+        overrides = [*overrides, f"solver.nx={meta['grid'][0]}", f"solver.ny={meta['grid'][1]}"]
+    return overrides
+
+
+def run_meta(scene, solver) -> dict:
+    """What a checkpoint must agree with: the scene, its observation and the grid."""
+    return {"scene": scene.name, "observation": scene.observation, "grid": [solver.nx, solver.ny]}
+
+
+def check_controller(run_dir: str, scene, solver, key: str = "controller") -> None:
+    """Refuse, in one line, a run directory whose policy was trained on another scene or grid."""
+    from fluidrl.rl.checkpoint import load
+    from fluidrl.rl.trainer import policy_file
+
+    data = load(policy_file(run_dir), key)
+    meta = data["meta"]
+    want = run_meta(scene, solver)
+    for entry, value in want.items():
+        if meta.get(entry) != value:
+            saved = meta.get(entry)
+            hint = f"solver.nx={saved[0]} solver.ny={saved[1]}" if entry == "grid" and saved else f"{entry}={saved}"
+            raise ConfigError(f"{key}: {run_dir} was trained with {entry}={saved!r}, this config gives {value!r} "
+                              f"(add {hint})")
+    # build the network and load its weights now, so a file that is not a policy is refused here
+    from fluidrl.rl.trainer import load_policy
+
+    try:
+        load_policy(Path(run_dir))
+    except Exception as exc:    # a checkpoint of something else: missing entries, other shapes
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        if isinstance(exc, KeyError):
+            first = f"no entry {exc}"
+        raise ConfigError(f"{key}: {policy_file(run_dir)} is not a fluidrl policy ({first[:160]})") from None
+
+
+def play_job(cfg: DictConfig):
+    """Typed (play, scene, reward, solver) configs of the ``play`` command (whose own keys sit at
+    the top level: ``fluidrl play controller=random video=true``)."""
+    scene, reward, solver = scene_job(cfg, ("scene", "reward", "solver", *PLAY_KEYS))
+    play = top_level(PlayConfig, cfg)
+    play.validate()
+    run_config(cfg)
+    for key in ("controller", "opponent"):
+        if getattr(play, key) not in (*CONTROLLERS, ""):
+            check_controller(getattr(play, key), scene, solver, key)
+    extra = {}
+    if play.video and scene.kind == SHALLOW_KIND:
+        raise ConfigError("video=true draws 2D frames; scene.kind=shallow_water is recorded in play.rrd only (video=false)")
+    if play.video:
+        # the frames of episode 0 are kept until the MP4 is written: FRAME_SCALE^2 RGB pixels a cell
+        from fluidrl.scenes.render import FRAME_SCALE
+
+        frames = scene.steps // max(1, round(1.0 / (solver.dt * play.video_fps))) + 1
+        extra["video=true"] = 3 * FRAME_SCALE**2 * solver.nx * solver.ny * frames
+    estimate_memory(solver, {"episodes": play.episodes}, extra)
+    return play, scene, reward, solver
+
+
+def check_play(cfg: DictConfig, directory: Path, key: str = "hydra.run.dir"):
+    """Everything ``fluidrl play`` checks before it runs: :func:`play_job` and the run directory."""
+    job = play_job(cfg)
+    check_run_dir(key, directory, RESULTS, run_config(cfg).overwrite)
+    return job
+
+
+def run_play(cfg: DictConfig, output_dir: str | Path) -> dict:
+    """Run ``fluidrl play``: episodes of a scene under a controller, metrics, recording, video."""
+    out = Path(output_dir)
+    play, scene, reward, solver = check_play(cfg, out)
+    with run_directory(out), recorded("play", cfg, out) as result:
+        result.value = run(play=play, scene=scene, reward=reward, solver=dumps_into(solver, out), output_dir=out)
+        result.metrics = {k: list(v) for k, v in result.value["summary"].items()}
+    return result.value
 
 
 def make_controller(name: str, scene, seed: int):
@@ -93,15 +168,6 @@ def trained_controller(run_dir: Path, seed: int = 0):
             return policy.act(obs, deterministic=not sampled, generator=noise)
 
     return act
-
-
-def announce_compilation(scene) -> None:
-    """Say so before a 2D scene's first step compiles the solver's kernels (the first run on a machine)."""
-    from fluidrl.solver import step_kernel_cached
-
-    if scene.kind != "shallow_water" and not step_kernel_cached(scene.fluid == "liquid"):
-        print("compiling the solver's kernels for this kind of scene: first run only (1-2 minutes on 2 cores), "
-              "then cached", flush=True)
 
 
 def run(play: PlayConfig, scene, reward, solver, output_dir: Path) -> dict:
@@ -195,13 +261,12 @@ def _keep_partial(output_dir: Path, play: PlayConfig, scene, log, finished: dict
 
 
 def write_mp4(path: Path, frames: list[np.ndarray], fps: int) -> Path:
-    """H.264 MP4 through imageio's ffmpeg plugin, written to a temporary name and renamed."""
+    """H.264 MP4 through imageio's ffmpeg plugin, written atomically (:mod:`fluidrl.atomic`)."""
     import imageio.v2 as imageio
 
-    tmp = path.with_name(path.stem + ".tmp.mp4")
-    with imageio.get_writer(tmp, fps=fps, codec="libx264", quality=7, macro_block_size=8) as writer:
+    with atomic_path(path, keep_suffix=True) as tmp, imageio.get_writer(tmp, fps=fps, codec="libx264", quality=7,
+                                                                         macro_block_size=8) as writer:
         for f in frames:
             writer.append_data(f)
-    os.replace(tmp, path)
     return path
 

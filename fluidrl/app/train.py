@@ -1,0 +1,360 @@
+"""``fluidrl train``: Algorithm 1 on a scene, with evaluation, logs and resumable checkpoints.
+
+Builds the batched vector environment of the scene (T members), the evaluation protocol (20
+seeded episodes from seed ``eval_seed``, disjoint from the training episodes, played twice: by the
+sampled policy that TRPO optimises and by its mean action),
+the Rerun recording and the progress bar, and hands them to :class:`fluidrl.rl.trainer.Trainer`.
+A run directory holds ``policy.pt`` (the latest policy), ``best.pt`` (the best evaluation so far
+on the task metric, in the mode it was evaluated in: what ``fluidrl play controller=<run dir>``
+plays), ``trainer.pt``,
+``metrics.csv``, ``learning_curve.png``, ``train.json``, ``train.rrd`` and one recorded
+evaluation episode per evaluation under ``episodes/``.
+
+The checkpoints, the metrics and the curve are replaced atomically after every iteration, so a run
+killed at any moment resumes (``resume=<run dir>``) from the last finished iteration, losing at
+most the one in progress. ``train.json`` appears when the run completes. A run stopped by Ctrl-C
+or an error keeps its recordings as ``*.partial.rrd`` (``*.partial.h5`` for the fields).
+
+:func:`check_train` is everything the command checks before it runs, :func:`run_train` runs it
+from a composed config and :func:`run` from typed ones.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import gc
+import json
+from dataclasses import asdict, replace
+from pathlib import Path
+
+from omegaconf import DictConfig
+
+from fluidrl.app.configs import compose, estimate_memory, run_config, to_typed, top_level
+from fluidrl.app.play import run_meta
+from fluidrl.app.runs import Results, check_not_in_use, check_run_dir, dumps_into, recorded, run_directory
+from fluidrl.app.scene import SHALLOW_KIND, announce_compilation, scene_common_reward, scene_job
+from fluidrl.atomic import write_json_atomic
+from fluidrl.log.files import Interrupted
+from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
+from fluidrl.runtime import ThreadPolicy, set_threads
+from fluidrl.scenes import TWO_PLAYER_KINDS
+from fluidrl.scenes.env import ACTION_SPACE
+from fluidrl.solver.config import ConfigError
+
+TASK_METRIC = {"balance": "distance", "music": "hit_share", "winwin": "crossings", "zerosum": "steps",
+               "shallow_water": "success"}
+"""The metric the progress bar and the curve show, and ``best.pt`` is chosen by, per scene kind."""
+LOWER_IS_BETTER = {"distance"}
+TRAIN_KEYS = tuple(f.name for f in dataclasses.fields(TrainConfig))
+RESULTS = Results(("trainer.pt",), holds="a training run", continue_hint="resume={dir} to continue it, ")
+
+
+def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, reward, solver, output_dir: Path,
+        eval_reward=None) -> dict:
+    """Train into ``output_dir`` (into ``train.resume`` when it continues a run there); ``eval_reward``
+    (default: ``reward``) scores the evaluations."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    from fluidrl.log.rerun_log import RerunLogger
+    from fluidrl.rl.curves import plot_learning_curve
+    from fluidrl.rl.trainer import Trainer
+    from fluidrl.scenes import build_scene
+    from fluidrl.rl.checkpoint import save_atomic
+    from fluidrl.scenes.env import FluidVectorEnv, SelfPlayVectorEnv
+
+    threads = set_threads(ThreadPolicy(solver.threads, train.torch_threads))
+    out = Path(train.resume) if train.resume else Path(output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    two_player = scene.kind in TWO_PLAYER_KINDS
+    announce_compilation(scene)
+    # a ball game's T trajectories are both players of T / 2 games (one network, mirrored rows)
+    env = (SelfPlayVectorEnv(build_scene(scene, reward, solver, batch=algo.trajectories // 2)) if two_player
+           else FluidVectorEnv(build_scene(scene, reward, solver, batch=algo.trajectories)))
+    horizon = algo.horizon or scene.steps
+    metric = TASK_METRIC.get(scene.kind, "return")
+    evaluator = _evaluator(train, scene, eval_reward or reward, solver, out, snapshot=lambda path: save_atomic(
+        {"meta": trainer.meta, "state_dict": trainer.policy.state_dict()}, path))
+    start = _next_iteration(out) if train.resume else 0
+    field_writer = _field_writer(train, algo, scene, solver, out, start) if train.save_fields else None
+    rrd = "train.rrd" if not train.resume else f"train_from_{start:05d}.rrd"
+    logger = RerunLogger(out / rrd, recording_id=f"{scene.name}-train-{train.seed}")
+    sample = None
+    if train.ray_workers:
+        import functools
+
+        from fluidrl.rl.distributed import RaySampler
+
+        sample = RaySampler(functools.partial(_vector_env, scene, reward, solver), algo.trajectories, train.ray_workers,
+                            train.ray_address, threads=max(1, solver.threads))
+    trainer = Trainer(env, policy, algo, train, out, horizon, evaluate=evaluator,
+                      meta={**run_meta(scene, solver), "seed": train.seed}, logger=logger, field_writer=field_writer,
+                      sample=sample, task_metric=metric, lower_is_better=metric in LOWER_IS_BETTER)
+    if train.resume:
+        trainer.restore(out)
+    elif train.pretrain:
+        from fluidrl.log.hdf5 import read_h5
+
+        arrays, _ = read_h5(train.pretrain)
+        if "field" not in arrays or arrays["field"].shape[1:] != trainer.obs_shapes.get("field"):
+            raise ConfigError(f"pretrain: {train.pretrain} holds no field of shape {trainer.obs_shapes.get('field')}")
+        trainer.pretrain_autoencoder(arrays["field"], train.pretrain_steps)
+
+    title = (f"{scene.name}: policy encoder={policy.encoder}, T={algo.trajectories}, N={horizon}, seed {train.seed}, "
+             f"grid {solver.nx}x{solver.ny}, threads numba {threads.numba_threads} / torch {threads.torch_threads}")
+    progress = Progress(TextColumn("[bold]train[/] {task.description}"), BarColumn(), MofNCompleteColumn(),
+                        TimeElapsedColumn(), TimeRemainingColumn(), TextColumn("{task.fields[status]}"),
+                        disable=not train.progress)
+
+    try:
+        with progress:
+            task = progress.add_task(scene.name, total=algo.iterations, completed=trainer.iteration, status="")
+
+            def on_iteration(row: dict) -> None:
+                ret = row["rollout/return"]
+                status = f"return {ret:.4g}" if ret == ret else f"reward/step {row['rollout/reward_per_step']:.3g}"
+                if f"rollout/{metric}" in row:
+                    status += f", {metric} {row[f'rollout/{metric}']:.3g}"
+                if f"eval/{metric}" in row:
+                    status += (f" | eval {metric} {row[f'eval/{metric}']:.3g} sampled, "
+                               f"{row[f'eval_mean/{metric}']:.3g} mean action")
+                progress.update(task, completed=int(row["iteration"]), status=status)
+                if "eval/return" in row:
+                    plot_learning_curve(trainer.history, out / "learning_curve.png", title, metric)
+                    plotted[0] = int(row["iteration"])
+
+            # Everything built so far (numba's type system, torch, Hydra: ~0.5M objects) lives for the
+            # whole run; frozen, it leaves the collector's full passes, which cost up to seconds an
+            # iteration when the rollouts' objects trigger them.
+            gc.collect()
+            gc.freeze()
+            plotted = [-1]
+            trainer.run(on_iteration)
+    except BaseException as exc:
+        kept = [str(logger.close(partial=True))]
+        if field_writer is not None:
+            kept.append(str(field_writer.close(partial=True)))
+        if isinstance(exc, KeyboardInterrupt):
+            done = trainer.iteration
+            last = (f"{done} iterations checkpointed in {out / 'trainer.pt'}; resume={out} continues from there"
+                    if done > 0 else "no iteration finished")
+            raise Interrupted(f"train stopped in iteration {done + 1} of {algo.iterations}: {last}; kept "
+                              f"{', '.join(kept)}") from None
+        raise
+    logger.close()
+    if field_writer is not None:
+        field_writer.close()
+    if plotted[0] != trainer.iteration:   # the last iteration's evaluation drew it already
+        plot_learning_curve(trainer.history, out / "learning_curve.png", title, metric)
+    summary = _summary(trainer, train, scene, out, {"threads": threads, "policy": policy, "algo": algo, "reward": reward,
+                                                      "eval_reward": eval_reward or reward})
+    write_json_atomic(out / "train.json", summary)
+    ev = summary["eval"]
+    line = ", ".join(f"{k} {ev[k]:.3g} [{ev[k + '_low']:.3g}, {ev[k + '_high']:.3g}]" for k in ev
+                     if not k.endswith(("_low", "_high")))
+    print(f"{scene.name}: {trainer.iteration} iterations, {summary['samples']} samples, {summary['wall_s']:.0f} s; "
+          f"evaluation ({train.eval_episodes} episodes from seed {train.eval_seed}, the sampled policy): {line}")
+    if trainer.best is not None:
+        b = trainer.best
+        print(f"best.pt (what fluidrl play controller=<run> plays): iteration {b['iteration']}, {b['mode']} actions, "
+              f"{b['metric']} {b['score']:.3g}")
+    print(f"run: {out}  (fluidrl play controller={out} ...; rerun {out / rrd})")
+    return summary
+
+
+def _evaluator(train: TrainConfig, scene, eval_reward, solver, out: Path, snapshot):
+    """The trainer's ``evaluate(act, iteration, mode)``: the protocol's episodes (``train.eval_episodes``
+    from ``train.eval_seed``) scored on ``eval_reward``, episode 0 recorded; a ball game also plays
+    head to head against the scripted player and keeps each sampled-mode policy through
+    ``snapshot(path)`` (``policies/policy_<k>.pt``, for ``fluidrl play opponent=...``)."""
+    from fluidrl.log.rerun_log import RerunLogger
+    from fluidrl.scenes import build_scene
+    from fluidrl.scenes.evaluate import evaluate
+    from fluidrl.scenes.record import log_scene_frame
+    from fluidrl.scenes.scripted import scripted_controller
+
+    two_player = scene.kind in TWO_PLAYER_KINDS
+    eval_scenes: dict[str, object] = {}
+    # music trains on its fixed sheets of common random numbers and is scored on fresh sheets
+    fresh = replace(scene, fixed_sheet=False) if getattr(scene, "fixed_sheet", False) else scene
+
+    def recorded_evaluation(sc_eval, controllers, iteration: int, mode: str):
+        """The protocol's episodes, episode 0 recorded to episodes/eval_<k>_<mode>.rrd."""
+        rec = RerunLogger(out / "episodes" / f"eval_{iteration:05d}_{mode}.rrd",
+                          recording_id=f"{scene.name}-eval-{iteration}-{mode}")
+        ended = [False]
+
+        def on_step(s, res):
+            i = int(s.step_index[0])
+            if not ended[0] and i % train.record_every == 0:
+                rec.set_step(i, i * solver.dt)
+                log_scene_frame(rec, s, res, 0)
+            ended[0] = ended[0] or bool(res.terminated[0] or res.truncated[0])
+
+        with rec:   # an interrupted evaluation keeps eval_<k>.partial.rrd
+            return evaluate(sc_eval, controllers, seed=train.eval_seed, on_step=on_step)
+
+    def evaluator(act, iteration: int, mode: str) -> dict:
+        if not eval_scenes:
+            eval_scenes[""] = build_scene(fresh, eval_reward, solver, batch=train.eval_episodes)
+            if fresh is not scene:
+                eval_scenes["sheet_"] = build_scene(scene, eval_reward, solver, batch=train.eval_episodes)
+            if two_player:
+                eval_scenes["h2h_"] = build_scene(scene, eval_reward, solver, batch=train.eval_episodes)
+        if two_player and mode == "sampled":   # earlier policies, for head-to-head games (fluidrl play opponent=...)
+            snapshot(out / "policies" / f"policy_{iteration:05d}.pt")
+
+        def learned(obs, sc, agent):
+            return act(obs)
+
+        summary: dict = {}
+        for prefix, sc_eval in eval_scenes.items():
+            # self-play in a ball game (both players the learned policy); h2h_: the learned left
+            # player against the scripted right one; sheet_: music on its training sheets
+            controllers = [learned, scripted_controller(sc_eval)] if prefix == "h2h_" else [learned] * sc_eval.n_agents
+            result = (recorded_evaluation(sc_eval, controllers, iteration, mode) if not prefix
+                      else evaluate(sc_eval, controllers, seed=train.eval_seed))
+            summary.update({prefix + k: v for k, v in result.summary.items()})
+        return summary
+
+    return evaluator
+
+
+def _field_writer(train: TrainConfig, algo: AlgoConfig, scene, solver, out: Path, start: int):
+    """The HDF5 file the sampled fields are appended to (``save_fields=true``), with the config that made them."""
+    from fluidrl.log.hdf5 import ArrayAppender
+
+    name = "fields.h5" if not train.resume else f"fields_from_{start:05d}.h5"
+    return ArrayAppender(out / name, "field", attrs={"scene": scene.name, "config": json.dumps(
+        {"scene": asdict(scene), "solver": asdict(solver), "algo": asdict(algo), "train": asdict(train)}, default=str),
+        "units": "m/s, cell-centred (u, v), row 0 at the floor, zero outside a liquid"})
+
+
+def _summary(trainer, train: TrainConfig, scene, out: Path, configs: dict) -> dict:
+    """``train.json``: the run's size and time, ``configs`` (name -> dataclass), the last evaluation
+    (sampled and mean action) and the best one."""
+    history = trainer.history
+    last_eval = next((r for r in reversed(history) if "eval/return" in r), {})
+    return {
+        "scene": scene.name, "seed": train.seed, "iterations": trainer.iteration,
+        "samples": int(history[-1]["samples"]) if history else 0,
+        "wall_s": float(sum(v for r in history for k, v in r.items() if k.startswith("time/"))),
+        **{name: asdict(config) for name, config in configs.items()},
+        "eval": {k[5:]: v for k, v in last_eval.items() if k.startswith("eval/")},
+        "eval_mean": {k[10:]: v for k, v in last_eval.items() if k.startswith("eval_mean/")},
+        "best": trainer.best,
+        "run_dir": str(out),
+    }
+
+
+def _vector_env(scene, reward, solver, batch: int):
+    """The vector env of B members of a scene (built on a Ray actor by ``RaySampler``)."""
+    from fluidrl.scenes import build_scene
+    from fluidrl.scenes.env import FluidVectorEnv
+
+    return FluidVectorEnv(build_scene(scene, reward, solver, batch=batch))
+
+
+def _next_iteration(out: Path) -> int:
+    from fluidrl.rl.checkpoint import load
+
+    return int(load(out / "trainer.pt", "resume")["iteration"])
+
+
+# ----------------------------------------------------------------------------------------------
+# from a composed config
+# ----------------------------------------------------------------------------------------------
+def train_job(cfg: DictConfig):
+    """Typed (train, algo, policy, scene, reward, solver) configs of ``fluidrl train``; a resumed
+    run's checkpoint is checked against them here, before anything is built."""
+    scene, reward, solver = scene_job(cfg, ("scene", "reward", "solver", "policy", "algo", *TRAIN_KEYS))
+    train = top_level(TrainConfig, cfg)
+    train.validate()
+    policy = to_typed(PolicyConfig, cfg.policy, "policy")
+    policy.validate()
+    algo = to_typed(AlgoConfig, cfg.algo, "algo")
+    algo.validate()
+    if scene.kind in TWO_PLAYER_KINDS:
+        # both players of T / 2 games are the T trajectories (fluidrl.scenes.env.SelfPlayVectorEnv)
+        if algo.trajectories % 2:
+            raise ConfigError(f"algo.trajectories: an even number for a ball game (both players of T / 2 games), "
+                              f"got {algo.trajectories}")
+        if train.ray_workers:
+            raise ConfigError(f"ray_workers: 0 for a ball game (self-play samples locally), got {train.ray_workers}")
+    n_act = scene.sources if scene.kind == SHALLOW_KIND else ACTION_SPACE.shape[0]
+    what = "source depths" if scene.kind == SHALLOW_KIND else "track, tilt, on/off"
+    if policy.mean_init and len(policy.mean_init) != n_act:
+        raise ConfigError(f"policy.mean_init: empty or {n_act} values ({what}), got {list(policy.mean_init)}")
+    if len(policy.log_std_init) not in (1, n_act):
+        raise ConfigError(f"policy.log_std_init: one value or {n_act} ({what}), got {list(policy.log_std_init)}")
+    if policy.encoder != "none" and scene.observation != "field":
+        raise ConfigError(f"policy.encoder={policy.encoder} needs scene.observation=field (or policy=mlp)")
+    if train.pretrain:
+        _check_field_file(train.pretrain)
+    if train.resume:
+        from fluidrl.rl.checkpoint import check_meta, load
+
+        meta = load(Path(train.resume) / "trainer.pt", "resume")["meta"]
+        check_meta(meta, {"policy": dataclasses.asdict(policy), **run_meta(scene, solver), "seed": train.seed,
+                          "update_encoder": algo.update_encoder}, "resume")
+    run_config(cfg)
+    horizon = algo.horizon or scene.steps
+    samples = horizon * algo.trajectories
+    field = 4 * 2 * solver.nx * solver.ny if scene.observation == "field" else 0
+    # a rollout's sampled fields (float32, 2 x ny x nx each) are held as an array and as a tensor,
+    # and the autoencoder keeps ae_window - 1 iterations of them besides
+    estimate_memory(solver, {"algo.trajectories": algo.trajectories, "eval_episodes": train.eval_episodes},
+                    {"algo.horizon": field * samples * (algo.ae_window + 1)})
+    return train, algo, policy, scene, reward, solver
+
+
+def _check_field_file(path: str) -> None:
+    """Refuse a ``pretrain`` file that is not an HDF5 file of fields (``save_fields=true`` writes one)."""
+    import h5py
+
+    if not Path(path).is_file():
+        raise ConfigError(f"pretrain: no file {path}")
+    try:
+        with h5py.File(path, "r") as f:
+            ok = "field" in f and f["field"].ndim == 4
+    except OSError as exc:
+        raise ConfigError(f"pretrain: {path} is not an HDF5 file ({exc})") from None
+    if not ok:
+        raise ConfigError(f"pretrain: {path} holds no dataset 'field' of shape (samples, 2, ny, nx)")
+
+
+def check_train(cfg: DictConfig, directory: Path, key: str = "hydra.run.dir"):
+    """Everything ``fluidrl train`` checks before it runs: :func:`train_job`, the run directory
+    (a resumed run continues in its own, whose checkpoint is what it goes on from) and the resumed
+    run's directory."""
+    job = train_job(cfg)
+    resume = job[0].resume
+    continues = bool(resume) and directory.resolve() == Path(resume).resolve()
+    check_run_dir(key, directory, RESULTS, run_config(cfg).overwrite or continues)
+    if resume:
+        check_not_in_use("resume", Path(resume))
+    return job
+
+
+def compose_train(overrides: tuple[str, ...] | list[str] = ()):
+    """Compose ``conf/train.yaml`` with the overrides (its recipe included) and return the typed
+    (train, algo, policy, scene, reward, solver) configs of :func:`train_job`."""
+    return train_job(compose("train", overrides))
+
+
+def run_train(cfg: DictConfig, output_dir: str | Path, reraise: bool = True) -> dict | None:
+    """Run ``fluidrl train``: Algorithm 1 on a scene (:func:`run`). With ``reraise=False``
+    (a sweep's job) an error is recorded in ``result.json`` and None returned instead of raising."""
+    # a resumed run writes into the run it continues
+    out = Path(cfg.resume) if cfg.get("resume") else Path(output_dir)
+    train, algo, policy, scene, reward, solver = check_train(cfg, out)
+    # Evaluations score every run on one scale, the scene's own reward file (Tables 2-4's weights),
+    # whatever weights it trained on: the paper's rescaled reward of Section 5.5.
+    eval_reward = scene_common_reward(scene.name) or reward
+    with run_directory(out), recorded("train", cfg, out, reraise=reraise) as result:
+        result.value = run(train=train, algo=algo, policy=policy, scene=scene, reward=reward,
+                           solver=dumps_into(solver, Path(output_dir)), output_dir=Path(output_dir),
+                           eval_reward=eval_reward)
+        ev = result.value["eval"]
+        result.metrics = {k: [ev[k], ev[f"{k}_low"], ev[f"{k}_high"]] for k in ev if not k.endswith(("_low", "_high"))}
+        result.objective = float(ev.get("return", float("nan")))
+    return result.value if result.record.status == "finished" else None
