@@ -34,7 +34,7 @@ CORPUS = [
     # stability: the time step against the tested CFL number, finite numbers only
     ("play_dt_10", "play solver.dt=10", "solver.dt=10 s moves the flow"),
     ("bench_dt_10", "bench solver.dt=10", "solver.dt=10 s moves the flow"),
-    ("music_at_2.5x_dt", "play scene=music solver.dt=0.05", "solver.dt=0.05 s moves the flow"),
+    ("music_at_3x_dt", "play scene=music solver.dt=0.06", "solver.dt=0.06 s moves the flow"),
     ("jet_speed_1e6", "play scene.jets.0.speed=1e6", "solver.dt=0.02 s moves the flow"),
     ("body_init_speed_1e6", "play scene.init_speed=1e6", "solver.dt=0.02 s moves the flow"),
     ("dt_inf", "play solver.dt=inf", "solver.dt must be a finite number"),
@@ -63,7 +63,7 @@ CORPUS = [
     ("one_periodic_side_y", "play scene.top=periodic", "scene.top.kind must be periodic exactly when scene.bottom.kind is periodic"),
     ("open_floor_under_a_floor_jet", "play scene.bottom=open", "scene.jets[0].side must be a wall side"),
     ("multigrid_on_an_odd_periodic_grid", "play scene.left=periodic scene.right=periodic solver.nx=165 solver.ny=99", "solver.nx, solver.ny: multigrid can only coarsen"),
-    ("music_body_too_big_for_the_pads", "play scene=music scene.body.radius=1.2 scene.init_box=[2.4,2.6,1.3,1.31]", "scene.init_box must be below the pads"),
+    ("music_body_too_big_for_the_pads", "play scene=music scene.body.radius=1.3 scene.init_box=[2.4,2.6,1.3,1.31]", "scene.init_box must be below the pads"),
     ("zerosum_without_a_mirrored_ceiling", "play scene=ballgame_zerosum scene.body.mirror_sides=[]", "scene.body.mirror_sides"),
     ("scene_kind_changed_by_hand", "play scene.kind=music", "scene.kind=music: the scene's keys are a balance scene's"),
     ("scene_kind_unknown", "play scene.kind=golf", "scene.kind must be one of"),

@@ -121,7 +121,7 @@ def test_dam_break_converges_and_obeys_the_ritter_bound():
     pytest.param(18.0, TESTED_CFL, 10_000, marks=pytest.mark.slow, id="18-twice-shipped")])
 def test_liquid_jet_hammering_the_ball_at_large_cfl(speed, cfl, steps):
     """docs/validation.md case 9 with liquid: dt = cfl dx / speed at 160 x 96 (a 5 m/s jet at CFL
-    5; music's 18 m/s jet at twice the largest CFL number a shipped scene runs at, with the
+    5; an 18 m/s jet at over twice the largest CFL number a shipped scene runs at, with the
     extrapolation reaching CFL + 1 faces as SolverConfig.liquid asks), the jet at full speed
     sweeping under the ball, ``steps`` steps (10^4 in the slow lane, the first 10^3 of the CFL-5
     run in the default one), drains open. Pass: all

@@ -136,7 +136,7 @@ STRESS = [pytest.param(5.0, 5.0, 1000, id="5-cfl5-1e3"),
           pytest.param(5.0, 5.0, 10_000, marks=pytest.mark.slow, id="5-cfl5-1e4"),
           pytest.param(18.0, TESTED_CFL, 10_000, marks=pytest.mark.slow, id="18-twice-shipped")]
 """(jet speed m/s, CFL number u dt / dx, steps) of the stress tests: a 5 m/s jet at CFL 5, and
-music's 18 m/s jet at twice the largest CFL number a shipped scene runs at (the limit the config
+an 18 m/s jet at over twice the largest CFL number a shipped scene runs at (the limit the config
 check enforces, fluidrl.solver.config.TESTED_CFL: dt 0.04 s at 160 x 96); 10^4 steps in the slow
 lane, the first 10^3 of the CFL-5 run in the default one (same checks, same bounds)."""
 
