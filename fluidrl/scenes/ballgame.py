@@ -225,7 +225,7 @@ class BallGameScene(TwoPlayerScene):
     def reset_task(self, idx: np.ndarray) -> None:
         c = self.config
         vx0, vx1, vy0, vy1 = c.toss
-        tossing = vx1 > 0.0 or vx0 < 0.0 or vy1 > 0.0 or vy0 < 0.0
+        tossing = any(v != 0.0 for v in c.toss)
         for b in idx:
             st = self.sim.body_state[b].copy()
             if tossing:

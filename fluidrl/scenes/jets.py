@@ -119,13 +119,12 @@ def advance_jets(state: np.ndarray, action: np.ndarray, limits: JetLimits, dt: f
     out = np.empty_like(state)
     for k, (acc, lo, hi, col) in enumerate(((a, limits.lo, limits.hi, 0), (b, -limits.tilt_max, limits.tilt_max, 2))):
         rate = state[..., col + 1] + acc * dt
-        pos = state[..., col] + rate * dt
-        below, above = pos <= lo, pos >= hi
+        raw = state[..., col] + rate * dt
+        below, above = raw <= lo, raw >= hi
         stop = (below & (rate < 0.0)) | (above & (rate > 0.0))
-        pos = np.clip(pos, lo, hi)
+        pos = np.clip(raw, lo, hi)
         if col == 0 and limits.wrap.any():
-            wrapped = limits.lo + np.mod(state[..., 0] + rate * dt - limits.lo, limits.hi - limits.lo)
-            pos = np.where(limits.wrap, wrapped, pos)
+            pos = np.where(limits.wrap, lo + np.mod(raw - lo, hi - lo), pos)
             stop &= ~limits.wrap
         out[..., col] = pos
         # the rate into a stop is dropped; a rate away from it is kept
