@@ -9,6 +9,7 @@ with a message naming the key.
 from __future__ import annotations
 
 import dataclasses
+import json
 from collections.abc import Callable, Sequence
 from importlib.resources import files
 
@@ -265,6 +266,45 @@ def test_the_stability_limit_is_twice_the_fastest_shipped_scene() -> None:
         cfls[name] = fastest * solver.dt / solver.dx
     assert max(cfls.values()) == pytest.approx(SHIPPED_CFL), cfls
     assert TESTED_CFL >= 2.0 * SHIPPED_CFL
+
+
+def test_every_scene_resolves_its_jets_to_the_explicit_lists_it_had() -> None:
+    """tests/data/scene_jets.json holds every shipped scene's typed jets (JetTrack, and the solver's
+    JetSpec) as commit c3113ea composed them, when each entry of ``scene.jets`` listed all its
+    fields; stated once in ``scene.jet_defaults`` and per jet only where they differ, they are equal."""
+    from pathlib import Path
+
+    from fluidrl.scenes import scene_classes
+    from fluidrl.scenes.jets import JetTrack
+    from fluidrl.solver.spec import JetSpec
+
+    expected = json.loads((Path(__file__).parent / "data" / "scene_jets.json").read_text())
+    with_jets = [name for name in _scene_names() if hasattr(app.compose_scene(name)[0], "jets")]
+    assert sorted(expected) == with_jets
+    for name, old in expected.items():
+        scene, _, solver = app.compose_scene(name)
+        assert scene.jets == [JetTrack(**j) for j in old["jets"]], name
+        flow = scene_classes(scene.kind)[1].flow_spec(scene, solver)
+        assert flow.jets == [JetSpec(**j) for j in old["specs"]], name
+
+
+def test_jet_entries_take_what_they_leave_unset_from_jet_defaults() -> None:
+    from fluidrl.scenes.balance import BalanceConfig
+    from fluidrl.scenes.jets import JetEntry, JetTrack, resolve_jets
+
+    defaults = JetTrack(speed=11.0, model="inflow", track=[0.0, 3.0])
+    jets, inherited = resolve_jets(defaults, [JetEntry(side="left"), JetEntry(side="right", speed=9.0),
+                                              JetTrack(side="top")])
+    assert jets == [JetTrack(side="left", speed=11.0, model="inflow", track=[0.0, 3.0]),
+                    JetTrack(side="right", speed=9.0, model="inflow", track=[0.0, 3.0]), JetTrack(side="top")]
+    assert "speed" in inherited[0] and "speed" not in inherited[1] and not inherited[2]
+    assert jets[0].track is not jets[1].track is not defaults.track
+    # typing a section completes the entries the same way
+    cfg = app.configs.to_typed(BalanceConfig, {"jet_defaults": {"speed": 11.0}, "jets": [{}, {"speed": 9.0}]}, "scene")
+    assert [j.speed for j in cfg.jets] == [11.0, 9.0] and all(isinstance(j, JetTrack) for j in cfg.jets)
+    with pytest.raises(ConfigError, match=r"^scene\.jet_defaults\.speed \(of scene\.jets\[1\]\) must be >= 0 m/s"):
+        app.configs.to_typed(BalanceConfig, {"jet_defaults": {"speed": -1.0}, "jets": [{"speed": 9.0}, {}]},
+                             "scene").validate(5.0, 3.0)
 
 
 @pytest.mark.parametrize("name", ["balance_smoke_cross", "balance_liquid_cross", "ballgame_winwin", "music",

@@ -8,15 +8,8 @@ defaults:
 scene:
   name: balance_smoke_cross
   fluid: smoke
-  jets:
-    - side: bottom
-      track: [0.0, 5.0]       # [a_jet, b_jet] = [0, W] (Table 2)
-      start: 2.5
-      tilt_max: 60.0          # beta_max, degrees (Table 2)
-      radius: 0.12            # r_jet, m (Table 2)
-      speed: 14.0             # m/s; not in the paper: the smoke jet decays faster with height than the liquid one
-      accel_max: 50.0         # m/s^2 at action 1; not in the paper: as conf/scene_base/balance.yaml
-      tilt_accel_max: 1200.0  # degrees/s^2 at action 1; not in the paper: as conf/scene_base/balance.yaml
+  jet_defaults:               # the rest of the jet is conf/scene_base/balance.yaml's
+    speed: 14.0               # m/s; not in the paper: the smoke jet decays faster with height than the liquid one
 
 solver:
   viscosity:

@@ -17,26 +17,20 @@ scene:
   board_height: 1.6666666666666667  # HB = W/3 (Table 3)
   board_thickness: 0.1        # m; not in the paper: about 3 cells, so the solver resolves the board
   serve_both_sides: true      # not in the paper: each player serves half of the episodes (init_box is the left half's)
-  jets:
-    - side: bottom
-      track: [0.0, 2.3]       # [a^1, b^1] = [0, W/2] (Table 3) less the board's half-thickness, r_jet and 0.03 m, so the spout stays off the board
-      start: 1.25
-      tilt_max: 60.0          # beta_max, degrees (Table 2)
-      radius: 0.12            # r_jet, m (Table 2)
-      model: inflow           # not in the paper: the spout's boundary faces carry the jet velocity, so the liquid leaves at the
+  jet_defaults:               # what both players' jets share
+    side: bottom
+    tilt_max: 60.0            # beta_max, degrees (Table 2)
+    radius: 0.12              # r_jet, m (Table 2)
+    model: inflow             # not in the paper: the spout's boundary faces carry the jet velocity, so the liquid leaves at the
                               # configured speed (the wind template's column left at ~0.6-0.9 U; bench case jet_delivery)
-      speed: 13.0             # m/s; not in the paper: the speed of the scripted pair's most crossings (10-13 m/s searched)
-      accel_max: 20.0         # m/s^2 at action 1; not in the paper: as the balance scene (crosses its half in ~0.7 s)
-      tilt_accel_max: 1200.0  # degrees/s^2 at action 1; not in the paper: as the balance scene
-    - side: bottom
-      track: [2.7, 5.0]       # [a^2, b^2] = [W/2, W] (Table 3), the mirror image of the left track
+    speed: 13.0               # m/s; not in the paper: the speed of the scripted pair's most crossings (10-13 m/s searched)
+    accel_max: 20.0           # m/s^2 at action 1; not in the paper: as the balance scene (crosses its half in ~0.7 s)
+    tilt_accel_max: 1200.0    # degrees/s^2 at action 1; not in the paper: as the balance scene
+  jets:                       # the left player's, the right player's
+    - track: [0.0, 2.3]       # [a^1, b^1] = [0, W/2] (Table 3) less the board's half-thickness, r_jet and 0.03 m, so the spout stays off the board
+      start: 1.25
+    - track: [2.7, 5.0]       # [a^2, b^2] = [W/2, W] (Table 3), the mirror image of the left track
       start: 3.75
-      tilt_max: 60.0
-      radius: 0.12
-      model: inflow
-      speed: 13.0
-      accel_max: 20.0
-      tilt_accel_max: 1200.0
   init_box: [0.8, 1.7, 2.0, 2.5]  # m; not in the paper: the ball is dropped at rest above the middle of one half, high enough for its jet to catch it
   init_speed: 0.0
   jet_jitter: 0.3             # m; not in the paper: the jets start near the middle of their halves, not at one spot

@@ -19,26 +19,19 @@ scene:
   serve_both_sides: true      # not in the paper: the players serve in turn (odd seeds: the right player; init_box and toss are the left's)
   body:
     mirror_sides: [top]       # the ceiling mirrors the ball's vertical velocity (Section 5.2)
-  jets:
-    - side: left              # x^1_jet = 0 (Table 3)
-      track: [0.0, 3.0]       # [a_jet, b_jet] = [0, H] (Table 3)
-      start: 1.5
-      tilt_max: 60.0          # beta_max, degrees (Table 2)
-      radius: 0.12            # r_jet, m (Table 2)
-      model: inflow           # not in the paper: the spout's boundary faces carry the jet velocity, so the liquid leaves at the
+  jet_defaults:               # what both players' jets share
+    track: [0.0, 3.0]         # [a_jet, b_jet] = [0, H] (Table 3)
+    start: 1.5
+    tilt_max: 60.0            # beta_max, degrees (Table 2)
+    radius: 0.12              # r_jet, m (Table 2)
+    model: inflow             # not in the paper: the spout's boundary faces carry the jet velocity, so the liquid leaves at the
                               # configured speed (the wind template's column left at ~0.6-0.9 U; bench case jet_delivery)
-      speed: 13.0             # m/s; not in the paper: the speed of the scripted pair's longest rallies (8-14 m/s searched)
-      accel_max: 20.0         # m/s^2 at action 1; not in the paper: as the balance scene
-      tilt_accel_max: 1200.0  # degrees/s^2 at action 1; not in the paper: as the balance scene
+    speed: 13.0               # m/s; not in the paper: the speed of the scripted pair's longest rallies (8-14 m/s searched)
+    accel_max: 20.0           # m/s^2 at action 1; not in the paper: as the balance scene
+    tilt_accel_max: 1200.0    # degrees/s^2 at action 1; not in the paper: as the balance scene
+  jets:                       # the left player's, the right player's
+    - side: left              # x^1_jet = 0 (Table 3)
     - side: right             # x^2_jet = W (Table 3)
-      track: [0.0, 3.0]
-      start: 1.5
-      tilt_max: 60.0
-      radius: 0.12
-      model: inflow
-      speed: 13.0
-      accel_max: 20.0
-      tilt_accel_max: 1200.0
   init_box: [0.8, 1.7, 0.9, 1.1]  # m; not in the paper: the serve is tossed from low on the server's half ...
   toss: [-0.2, 0.2, 4.8, 5.2]     # ... upwards at 4.8-5.2 m/s (not in the paper): it tops out at 2.1-2.5 m, over the
                                   # board, and stays in the air 1.1-1.2 s; a ball dropped at rest from over the board

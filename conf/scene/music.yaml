@@ -37,21 +37,23 @@ scene:
                               # the floor, where the wrapping jet would pass under it and lose its liquid (a spout under
                               # a drain blew up); the jet always on: 2.7-11 m^2 over 10 s, of the 13.3 m^2 the pads leave
     - {x0: 0.0, y0: 2.5, x1: 5.0, y1: 2.6, name: under_pads}
-  jets:
-    - side: bottom
-      track: [0.0, 5.0]       # [a_jet, b_jet] = [0, W] (Table 2); not in the paper: the position wraps at the seam
+  jet_defaults:               # the jet's values
+    side: bottom
+    track: [0.0, 5.0]         # [a_jet, b_jet] = [0, W] (Table 2); not in the paper: the position wraps at the seam
                               # (F_1 clamps it), since on the cylinder the seam is no wall
-      start: 2.5
-      tilt_max: 60.0          # beta_max, degrees (Table 2)
-      radius: 0.12            # r_jet, m (Table 2)
-      model: inflow           # not in the paper: the spout's boundary faces carry the jet velocity, so the liquid leaves at the
+    start: 2.5
+    tilt_max: 60.0            # beta_max, degrees (Table 2)
+    radius: 0.12              # r_jet, m (Table 2)
+    model: inflow             # not in the paper: the spout's boundary faces carry the jet velocity, so the liquid leaves at the
                               # configured speed (the wind template's column left at ~0.6-0.9 U; bench case jet_delivery)
-      speed: 14.0             # m/s; not in the paper: the slowest of 10-16 m/s whose jet, on under the ball, lifted it
+    speed: 14.0               # m/s; not in the paper: the slowest of 10-16 m/s whose jet, on under the ball, lifted it
                               # to the pads at the ceiling on 4 of 4 seeded starts (12 m/s: 2 of 4)
-      accel_max: 80.0         # m/s^2 at action 1; not in the paper: the jet pushes the ball away from its axis
+    accel_max: 80.0           # m/s^2 at action 1; not in the paper: the jet pushes the ball away from its axis
                               # (~13 m/s per m of offset per bounce), so steering needs the spout placed to ~1 cm
                               # while the ball moves at 1-2 m/s; at 20 m/s^2 the spout lagged and the ball drifted
-      tilt_accel_max: 1200.0  # degrees/s^2 at action 1; not in the paper: as in the balance scenes
+    tilt_accel_max: 1200.0    # degrees/s^2 at action 1; not in the paper: as in the balance scenes
+  jets:
+    - {}                      # the one jet: every value is jet_defaults'
   init_box: [2.0, 3.0, 1.2, 1.6]  # not in the paper: the ball starts in the air above the jet (on the floor it would
                                   # start fallen: a jet under it cannot lift it)
   jet_jitter: 0.3             # m; not in the paper: the jet starts near, not exactly under, the ball

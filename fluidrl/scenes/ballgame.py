@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fluidrl.scenes.base import SceneConfig, TwoPlayerScene
-from fluidrl.scenes.jets import JetTrack
+from fluidrl.scenes.jets import JetEntry
 from fluidrl.scenes.rewards import winwin_terms, zerosum_terms
 from fluidrl.solver.config import _check
 from fluidrl.solver.spec import Box
@@ -61,18 +61,18 @@ class BallGameConfig(SceneConfig):
                "[vx_lo, vx_hi, vy_lo, vy_hi] with lo <= hi, m/s", t)
 
 
-def _floor_jets() -> list[JetTrack]:
-    return [JetTrack(side="bottom", track=[0.0, 2.3], start=1.25), JetTrack(side="bottom", track=[2.7, 5.0], start=3.75)]
+def _floor_jets() -> list[JetEntry]:
+    return [JetEntry(side="bottom", track=[0.0, 2.3], start=1.25), JetEntry(side="bottom", track=[2.7, 5.0], start=3.75)]
 
 
-def _wall_jets() -> list[JetTrack]:
-    return [JetTrack(side="left", track=[0.0, 3.0], start=1.5), JetTrack(side="right", track=[0.0, 3.0], start=1.5)]
+def _wall_jets() -> list[JetEntry]:
+    return [JetEntry(side="left", track=[0.0, 3.0], start=1.5), JetEntry(side="right", track=[0.0, 3.0], start=1.5)]
 
 
 @dataclass
 class WinWinConfig(BallGameConfig):
     kind: str = "winwin"
-    jets: list[JetTrack] = field(default_factory=_floor_jets)
+    jets: list[JetEntry] = field(default_factory=_floor_jets)
 
     def validate(self, width: float, height: float) -> None:
         super().validate(width, height)
@@ -90,7 +90,7 @@ class WinWinConfig(BallGameConfig):
 class ZeroSumConfig(BallGameConfig):
     kind: str = "zerosum"
     board_height: float = 2.0
-    jets: list[JetTrack] = field(default_factory=_wall_jets)
+    jets: list[JetEntry] = field(default_factory=_wall_jets)
 
     def validate(self, width: float, height: float) -> None:
         super().validate(width, height)

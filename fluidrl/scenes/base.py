@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fluidrl.scenes.jets import JetLimits, JetTrack, advance_jets
+from fluidrl.scenes.jets import JetEntry, JetLimits, JetTrack, advance_jets, resolve_jets
 from fluidrl.solver import BatchSolver, SolverConfig
 from fluidrl.solver.config import ConfigError, _check, check_stability
 from fluidrl.solver.spec import SIDES, BodySpec, Boundary, Box, FlowSpec, LiquidSpec
@@ -41,7 +41,12 @@ class SceneConfig:
     fluid: str = "smoke"
     """smoke (the domain is full of one fluid) or liquid (a free surface under air)."""
     body: BodySpec = field(default_factory=BodySpec)
-    jets: list[JetTrack] = field(default_factory=lambda: [JetTrack()])
+    jet_defaults: JetTrack = field(default_factory=JetTrack)
+    """What the jets share: the value of every field a ``jets`` entry leaves unset."""
+    jets: list[JetEntry] = field(default_factory=lambda: [JetEntry()])
+    """One entry per jet, naming only what differs from ``jet_defaults`` (a complete
+    :class:`JetTrack` is taken as it is); construction completes them, so that after it every
+    item is a :class:`JetTrack`."""
     steps: int = 500
     """N, steps per trajectory (paper Table 2: 500); an episode is truncated after it."""
     left: str = "wall"
@@ -64,13 +69,24 @@ class SceneConfig:
     observation: str = "field"
     """field: the velocity field and the features (Section 4.1); low_dim: the features alone."""
 
+    def __post_init__(self) -> None:
+        self.jets, self._jets_inherited = resolve_jets(self.jet_defaults, self.jets)
+
     def validate(self, width: float, height: float) -> None:
         _check(self.fluid in FLUIDS, "scene.fluid", f"one of {FLUIDS}", self.fluid)
         _check(self.observation in OBSERVATIONS, "scene.observation", f"one of {OBSERVATIONS}", self.observation)
         _check(self.steps >= 1, "scene.steps", ">= 1", self.steps)
         _check(len(self.jets) >= 1, "scene.jets", "at least one jet", len(self.jets))
-        for k, jet in enumerate(self.jets):
-            jet.validate(f"scene.jets[{k}]", width if jet.side in ("bottom", "top") else height)
+        for k, (jet, inherited) in enumerate(zip(self.jets, self._jets_inherited)):
+            key = f"scene.jets[{k}]"
+            try:
+                jet.validate(key, width if jet.side in ("bottom", "top") else height)
+            except ConfigError as exc:
+                # a value the jet took from jet_defaults is changed there, not in the entry
+                name = str(exc).partition(" ")[0].removeprefix(f"{key}.")
+                if name not in inherited:
+                    raise
+                raise ConfigError(f"scene.jet_defaults.{name} (of {key}){str(exc)[len(key) + len(name) + 1:]}") from None
         b = self.init_box
         rb = self.body.bounding_radius
         _check(len(b) == 4 and b[0] <= b[1] and b[2] <= b[3], "scene.init_box", "[x0, x1, y0, y1] with x0 <= x1, y0 <= y1", b)

@@ -19,6 +19,8 @@ thus keeps a continuous action space, and its mean sets the probability of firin
 
 from __future__ import annotations
 
+import dataclasses
+import typing
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -73,6 +75,40 @@ class JetTrack:
         """The solver's view of the spout."""
         return JetSpec(side=self.side, radius=self.radius, speed=self.speed, model=self.model,
                        source_depth=self.source_depth, force_tau=self.force_tau, emit_density=self.emit_density)
+
+
+_HINTS = typing.get_type_hints(JetTrack)
+# generated, so that a field added to JetTrack is a field of an entry without a second list of them
+JetEntry = dataclasses.make_dataclass(
+    "JetEntry", [(f.name, typing.Optional[_HINTS[f.name]], None) for f in dataclasses.fields(JetTrack)])
+JetEntry.__module__ = __name__
+JetEntry.__doc__ = """One entry of a scene's ``jets``: :class:`JetTrack`'s fields, each None (unset) by default.
+
+A scene states what its jets share once (``scene.jet_defaults``, a :class:`JetTrack`) and in each
+entry only what differs; :func:`resolve_jets` completes the entries."""
+
+
+def resolve_jets(defaults: JetTrack, entries: list) -> tuple[list[JetTrack], list[frozenset[str]]]:
+    """Complete jet entries from the scene's shared jet values.
+
+    Args:
+        defaults: ``scene.jet_defaults``: the value of every field an entry leaves unset.
+        entries: :class:`JetEntry` (its None fields taken from ``defaults``) or complete
+            :class:`JetTrack` (kept as they are), one per jet.
+
+    Returns:
+        (the jets, and per jet the names of the fields it took from ``defaults``).
+    """
+    jets, inherited = [], []
+    for entry in entries:
+        if isinstance(entry, JetTrack):
+            jets.append(entry)
+            inherited.append(frozenset())
+            continue
+        own = {k: v for k, v in dataclasses.asdict(entry).items() if v is not None}
+        jets.append(JetTrack(**{**dataclasses.asdict(defaults), **own}))
+        inherited.append(frozenset(f.name for f in dataclasses.fields(JetTrack)) - own.keys())
+    return jets, inherited
 
 
 @dataclass
