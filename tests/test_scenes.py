@@ -165,6 +165,22 @@ def test_seeded_episodes_are_identical_and_seeds_differ() -> None:
     assert not np.array_equal(a[0], c[0])
 
 
+def test_the_jets_kinematics_are_the_solvers_arrays_written_in_place() -> None:
+    """One owner: the scene's jet state and on flags are the solver's arrays, so F_I writes what
+    the solver steps with and nothing copies them between the two."""
+    sc = make_scene("ballgame_zerosum_smoke", FAST + ["solver.nx=40", "solver.ny=24"], batch=2)
+    state, on = sc.jet_state, sc.jet_on
+    assert on is sc.sim.jet_on and np.shares_memory(state, sc.sim.jet_position) and np.shares_memory(state, sc.sim.jet_tilt)
+    sc.reset(seeds=[0, 1])
+    # the drawn starts (1.5 m +- jet_jitter), not the solver's own reset values (mid-side)
+    assert (sc.sim.jet_position != 1.5).all() and (np.abs(sc.sim.jet_position - 1.5) <= 0.3).all()
+    sc.step(np.tile([0.5, -0.5, 1.0], (2, 2, 1)))
+    assert sc.jet_state is state and sc.jet_on is on
+    np.testing.assert_array_equal(state[..., 0], sc.sim.jet_position)
+    np.testing.assert_array_equal(state[..., 2], sc.sim.jet_tilt)
+    assert (state[..., 1] > 0.0).all() and (on == 1.0).all()
+
+
 def test_observation_holds_rigid_jet_and_task_features() -> None:
     env = make_env("balance_smoke_cross", FAST)
     obs, _ = env.reset(seed=1)

@@ -124,8 +124,10 @@ class Scene:
         solver: grid and numerics (a liquid scene needs ``conf/solver/liquid.yaml``).
         batch: B.
 
-    Per-member state (arrays over B): ``jet_state`` (B, J, 4), ``jet_on`` (B, J), ``step_index``
-    (B,), the episode's metric accumulators; the solver holds the fluid and the body.
+    Per-member state (arrays over B): ``jet_state`` (B, J, 4) and ``jet_on`` (B, J), the solver's
+    own arrays (``BatchSolver.jet_state``, ``BatchSolver.jet_on``: the solver steps with what F_I
+    writes into them, in place), ``step_index`` (B,), the episode's metric accumulators; the solver
+    holds the fluid and the body.
     """
 
     n_agents = 1
@@ -142,9 +144,7 @@ class Scene:
         self.sim = BatchSolver(solver, self.flow, batch)
         periodic = {"bottom": self.width, "top": self.width} if config.left == "periodic" else {}
         self.limits = JetLimits.of(config.jets, periodic)
-        J = len(config.jets)
-        self.jet_state = np.zeros((batch, J, 4))
-        self.jet_on = np.zeros((batch, J))
+        self.jet_state, self.jet_on = self.sim.jet_state, self.sim.jet_on
         self.step_index = np.zeros(batch, dtype=np.int64)
         # Tagged seeds: a member that is never given a seed cannot replay an evaluation episode,
         # which starts from default_rng(<int>) (``fluidrl.scenes.evaluate``).
@@ -214,6 +214,7 @@ class Scene:
         seeds = [None] * len(idx) if seeds is None else list(seeds)
         c = self.config
         body = np.zeros((len(idx), 6))
+        start = np.zeros((len(idx), len(c.jets)))
         for n, b in enumerate(idx):
             if seeds[n] is not None:
                 self.rngs[b] = np.random.default_rng(seeds[n])
@@ -224,31 +225,28 @@ class Scene:
             speed, heading = rng.uniform(0.0, c.init_speed), rng.uniform(0.0, 2.0 * np.pi)
             body[n, 3:5] = speed * np.cos(heading), speed * np.sin(heading)
             for k, jet in enumerate(c.jets):
-                s = jet.start + rng.uniform(-c.jet_jitter, c.jet_jitter)
-                self.jet_state[b, k] = (np.clip(s, *jet.track), 0.0, 0.0, 0.0)
-        self.jet_on[idx] = 0.0
+                start[n, k] = np.clip(jet.start + rng.uniform(-c.jet_jitter, c.jet_jitter), *jet.track)
         self.sim.reset_members(idx, body_state=body)
-        self._write_jets()
         self.step_index[idx] = 0
         self._touched[idx] = 0.0
         self.done[idx] = False
         self.episode_return[idx] = 0.0
         self._jet_on_steps[idx] = 0.0
         self.reset_task(idx)
+        # last: every reset of a solver member (reset_task may reset one again, from a moved body)
+        # puts its jet arrays back to their construction values
+        self.jet_state[idx] = 0.0
+        self.jet_state[idx, :, 0] = start
+        self.jet_on[idx] = 0.0
 
     def reset_task(self, idx: np.ndarray) -> None:
-        """Task state and metric accumulators of new episodes (after the body is placed)."""
-
-    def _write_jets(self) -> None:
-        self.sim.jet_position[:] = self.jet_state[..., 0]
-        self.sim.jet_tilt[:] = self.jet_state[..., 2]
-        self.sim.jet_on[:] = self.jet_on
+        """Task state and metric accumulators of new episodes (after the body is placed; the jets
+        are placed after it)."""
 
     def step(self, action: np.ndarray) -> StepResult:
         """Advance every member one step with per-jet world-frame actions (B, J, 3)."""
         action = np.asarray(action, dtype=np.float64).reshape(self.jet_state.shape[0], -1, 3)
-        self.jet_state, self.jet_on = advance_jets(self.jet_state, action, self.limits, self.dt)
-        self._write_jets()
+        self.jet_state[...], self.jet_on[...] = advance_jets(self.jet_state, action, self.limits, self.dt)
         self.sim.step()
         self.step_index += 1
         self._jet_on_steps += self.jet_on.mean(axis=1)

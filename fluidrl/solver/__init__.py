@@ -13,7 +13,8 @@ Quick use (a lid-driven cavity of your own)::
 
 Jets: ``FlowSpec(jets=[JetSpec(side="bottom", radius=0.12, speed=5.0)])``, then set
 ``sim.jet_position[b, k]`` (m along the side), ``sim.jet_tilt[b, k]`` (rad, counter-clockwise from
-the inward normal) and ``sim.jet_on[b, k]`` (0/1) before each ``sim.step()``.
+the inward normal) and ``sim.jet_on[b, k]`` (0/1) before each ``sim.step()`` (``sim.jet_state``,
+(B, J, 4): the position and tilt with their rates, a view of the same arrays).
 See :class:`BatchSolver` for the fields, their shapes and staggering.
 """
 

@@ -70,7 +70,11 @@ class BatchSolver:
         ``pressure``: (B, ny, nx) kinematic pressure p / rho in m^2/s^2 at cell centres.
         Row index j grows with y (up); x grows with i (right).
         The properties are views of the current buffers, which ``step`` swaps: copy one to keep it.
-    Jet state: ``jet_position`` (B, J) m along the side, ``jet_tilt`` (B, J) rad, ``jet_on`` (B, J) 0/1.
+    Jet state: ``jet_position`` (B, J) m along the side, ``jet_tilt`` (B, J) rad, ``jet_on`` (B, J) 0/1;
+    ``jet_state`` (B, J, 4): (position m, its rate m/s, tilt rad, its rate rad/s), a view whose
+    columns 0 and 2 are ``jet_position`` and ``jet_tilt``. The solver reads the position and the
+    tilt only; the rates are there for whoever drives the jets (a scene's F_I), so that the jets'
+    kinematics are one array with one owner, written in place.
     """
 
     def __init__(self, config: SolverConfig, flow: FlowSpec, batch: int = 1):
@@ -264,8 +268,10 @@ class BatchSolver:
         # jets
         jets = self.flow.jets
         J = len(jets)
-        self.jet_position = np.zeros((B, J))
-        self.jet_tilt = np.zeros((B, J))
+        # (4, B, J): each quantity's (B, J) slice is C-contiguous, as the kernels take it
+        kinematics = np.zeros((4, B, J))
+        self.jet_position, self.jet_tilt = kinematics[0], kinematics[2]
+        self.jet_state = np.moveaxis(kinematics, 0, -1)
         self.jet_on = np.zeros((B, J))
         for k, jet in enumerate(jets):
             along = self.config.width if jet.side in ("bottom", "top") else self.config.height
