@@ -3,6 +3,7 @@ Eq. 5 on constructed states, the gymnasium interfaces, seeding, per-member reset
 
 from __future__ import annotations
 
+import copy
 import json
 import subprocess
 from pathlib import Path
@@ -179,6 +180,10 @@ def test_the_jets_kinematics_are_the_solvers_arrays_written_in_place() -> None:
     np.testing.assert_array_equal(state[..., 0], sc.sim.jet_position)
     np.testing.assert_array_equal(state[..., 2], sc.sim.jet_tilt)
     assert (state[..., 1] > 0.0).all() and (on == 1.0).all()
+    # a copy's jets are its own solver's, still one array
+    twin = copy.deepcopy(sc)
+    assert np.shares_memory(twin.jet_state, twin.sim.jet_position) and not np.shares_memory(twin.jet_state, state)
+    assert twin.sim._jets.jet_pos is twin.sim.jet_position
 
 
 def test_observation_holds_rigid_jet_and_task_features() -> None:

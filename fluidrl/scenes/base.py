@@ -144,7 +144,6 @@ class Scene:
         self.sim = BatchSolver(solver, self.flow, batch)
         periodic = {"bottom": self.width, "top": self.width} if config.left == "periodic" else {}
         self.limits = JetLimits.of(config.jets, periodic)
-        self.jet_state, self.jet_on = self.sim.jet_state, self.sim.jet_on
         self.step_index = np.zeros(batch, dtype=np.int64)
         # Tagged seeds: a member that is never given a seed cannot replay an evaluation episode,
         # which starts from default_rng(<int>) (``fluidrl.scenes.evaluate``).
@@ -155,6 +154,17 @@ class Scene:
         self.last_terms: dict[str, np.ndarray] = {}
         self.episode_return = np.zeros((batch, self.n_agents))
         self._jet_on_steps = np.zeros(batch)
+
+    @property
+    def jet_state(self) -> np.ndarray:
+        """(B, J, 4) position along the side (m), its rate (m/s), tilt (rad), its rate (rad/s):
+        the solver's ``jet_state``, which F_I writes in place."""
+        return self.sim.jet_state
+
+    @property
+    def jet_on(self) -> np.ndarray:
+        """(B, J) 0/1: the solver's ``jet_on``."""
+        return self.sim.jet_on
 
     @classmethod
     def check(cls, config: SceneConfig, reward, solver: SolverConfig) -> FlowSpec:

@@ -9,6 +9,7 @@ variational pressure projection with face weights. Which stages run is decided o
 
 from __future__ import annotations
 
+import copy
 import os
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -107,6 +108,22 @@ class BatchSolver:
         self._fill_ghosts()
         self._build_records()
         self._snapshot = self._batched_state(0)
+
+    def _tie_jets(self, kinematics: np.ndarray) -> None:
+        """Make ``jet_position``, ``jet_tilt`` and ``jet_state`` views of one (4, B, J) block, each
+        quantity's (B, J) slice C-contiguous, as the kernels take it."""
+        self.jet_position, self.jet_tilt = kinematics[0], kinematics[2]
+        self.jet_state = np.moveaxis(kinematics, 0, -1)
+
+    def __deepcopy__(self, memo: dict) -> BatchSolver:
+        new = object.__new__(type(self))
+        memo[id(self)] = new
+        new.__dict__.update(copy.deepcopy(vars(self), memo))
+        # numpy copies each view on its own: tie the copy's jet arrays to one block again, and
+        # its kernels' record to them
+        new._tie_jets(np.ascontiguousarray(np.moveaxis(new.jet_state, -1, 0)))
+        new._jets = new._jets._replace(jet_pos=new.jet_position, jet_tilt=new.jet_tilt)
+        return new
 
     # arrays whose first axis is not the batch (static geometry, parameters), never reset
     _STATIC = frozenset({"kinds", "_tang_base", "_tmask_base", "_jet_side", "_jet_radius", "_jet_speed", "_jet_model",
@@ -268,10 +285,7 @@ class BatchSolver:
         # jets
         jets = self.flow.jets
         J = len(jets)
-        # (4, B, J): each quantity's (B, J) slice is C-contiguous, as the kernels take it
-        kinematics = np.zeros((4, B, J))
-        self.jet_position, self.jet_tilt = kinematics[0], kinematics[2]
-        self.jet_state = np.moveaxis(kinematics, 0, -1)
+        self._tie_jets(np.zeros((4, B, J)))
         self.jet_on = np.zeros((B, J))
         for k, jet in enumerate(jets):
             along = self.config.width if jet.side in ("bottom", "top") else self.config.height
