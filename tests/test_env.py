@@ -47,6 +47,32 @@ def test_infos_have_the_gymnasium_vector_layout() -> None:
     assert info["reward_position"].shape == (3,) and info["_reward_position"].all()
 
 
+def test_without_autoreset_an_ended_member_holds_still_until_reset() -> None:
+    """The evaluation protocol's mode: member 1 ends three steps after member 0, which meanwhile
+    steps idle (jets off whatever the action) and reports its end once."""
+    from fluidrl.scenes.env import FluidVectorEnv
+
+    env = FluidVectorEnv(make_scene("balance_smoke_ball", FAST, batch=2), autoreset=False)
+    assert env.metadata["autoreset_mode"].name == "DISABLED"
+    env.reset(seed=[0, 1])
+    env.scene.step_index[1] = -3
+    on = np.tile([0.0, 0.0, 1.0], (2, 1))
+    ends = []
+    for _ in range(9):
+        obs, _, _, _, info = env.step(on)
+        ends.append(info.get("_final_info", np.zeros(2, dtype=bool)).tolist())
+        assert env.last_result is not None and env.last_result.terms["position"].shape == (2, 1)
+    assert ends[5] == [True, False] and ends[8] == [False, True] and sum(map(sum, ends)) == 2
+    assert env.scene.jet_on.tolist() == [[0.0], [1.0]]          # member 0 ended: idle
+    assert env.scene.step_index.tolist() == [9, 6]              # not restarted
+    np.testing.assert_array_equal(obs["features"], env.scene.observe(0)["features"])
+    _, _, _, _, info = env.step(on)
+    assert env.scene.jet_on.tolist() == [[0.0], [0.0]] and "_final_info" not in info
+    env.reset(seed=[0, 1])
+    env.step(on)
+    assert env.scene.jet_on.tolist() == [[1.0], [1.0]]          # a reset starts them again
+
+
 def test_non_finite_action_is_refused_naming_it() -> None:
     env = make_env("balance_smoke_ball", FAST)
     env.reset(seed=0)

@@ -180,13 +180,27 @@ class FluidVectorEnv(VectorEnv):
     array of the ended members' own observation dicts, copies) and ``infos["final_info"]`` (a dict of
     arrays, ``episode_metrics`` among them) are masked by ``_final_obs`` / ``_final_info``, and the
     returned observation is that of the new episode.
+
+    With ``autoreset=False`` (AutoresetMode.DISABLED, the evaluation protocol's mode,
+    ``fluidrl.scenes.evaluate``) an episode that ended is not restarted: the member holds still,
+    every player's action replaced by the idle one, until the next ``reset``, while the others run
+    on. ``final_obs`` and ``final_info`` are given once, on the step it ended, and the observation
+    returned for it is its own; its later steps' rewards and flags mean nothing.
+
+    ``last_result``: the scene's :class:`~fluidrl.scenes.base.StepResult` of the last step (every
+    player's reward terms, the events), for a caller that draws the steps.
     """
 
     metadata: ClassVar[dict] = {"render_modes": [], "autoreset_mode": AutoresetMode.SAME_STEP}
 
-    def __init__(self, scene: Scene, opponent: Controller | None = None):
+    def __init__(self, scene: Scene, opponent: Controller | None = None, autoreset: bool = True):
         self.scene = scene
         self._stepper = _Stepper(scene, opponent)
+        self.autoreset = autoreset
+        if not autoreset:
+            self.metadata = {**self.metadata, "autoreset_mode": AutoresetMode.DISABLED}
+        self._ended = np.zeros(scene.batch, dtype=bool)
+        self.last_result = None
         self.num_envs = scene.batch
         self.single_observation_space = observation_space(scene)
         self.single_action_space = action_space(scene)
@@ -200,12 +214,17 @@ class FluidVectorEnv(VectorEnv):
         B = self.num_envs
         seeds = _member_seeds(seed, B)
         self.scene.reset(np.arange(B), seeds)
+        self._ended[:] = False
         return self.scene.observe(0), {}
 
     def step(self, actions):
         sc = self.scene
-        res = sc.step(self._stepper.world_action(actions))
-        done = res.terminated | res.truncated
+        world = self._stepper.world_action(actions)
+        if self._ended.any():
+            world = world.copy()    # may be a view of the caller's actions
+            world[self._ended] = sc.idle_action()
+        res = self.last_result = sc.step(world)
+        done = (res.terminated | res.truncated) & ~self._ended
         obs = sc.observe(0)
         # the layout VectorEnv._add_info builds, made from whole arrays: every member has each
         # reward term; an event is present (masked in) only where it happened
@@ -220,10 +239,13 @@ class FluidVectorEnv(VectorEnv):
             ended = np.flatnonzero(done)
             for b, info in zip(ended, self._stepper.infos(res, ended), strict=True):
                 infos = self._add_info(infos, {"final_obs": _take(obs, b), "final_info": info}, int(b))
-            sc.reset(ended)
-            fresh = sc.observe(0)
-            for k in obs:
-                obs[k][ended] = fresh[k][ended]
+            if self.autoreset:
+                sc.reset(ended)
+                fresh = sc.observe(0)
+                for k in obs:
+                    obs[k][ended] = fresh[k][ended]
+            else:
+                self._ended[ended] = True
         return obs, res.reward[:, 0].copy(), res.terminated.copy(), res.truncated.copy(), infos
 
 

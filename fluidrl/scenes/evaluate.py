@@ -1,10 +1,11 @@
 """The evaluation protocol: seeded episodes of a scene under given controllers, each episode's
 task metrics, and their means with 95 % intervals.
 
-All episodes run in one batched scene (member k starts from seed ``seed + k``), so evaluating
-20 episodes costs about as much solver time as a few single ones on two cores. A member whose
-episode ended keeps stepping with its jets off until the slowest member ends; its metrics were
-taken at its end.
+All episodes run in one batched scene, driven through the vector env that training samples from
+(:class:`~fluidrl.scenes.env.FluidVectorEnv`: its seeded reset, member k from seed ``seed + k``,
+and its step), so evaluating 20 episodes costs about as much solver time as a few single ones on
+two cores. The env runs without autoreset: a member whose episode ended holds still with its jets
+off until the slowest member ends; its metrics were taken at its end.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import numpy as np
 from scipy import special
 
 from fluidrl.scenes.base import Scene
+from fluidrl.scenes.env import FluidVectorEnv
 
 
 def interval(values, binary: bool = False, level: float = 0.95) -> tuple[float, float, float]:
@@ -58,27 +60,29 @@ def evaluate(scene: Scene, controllers: list, seed: int = 0, on_step=None, on_ep
 
     Args:
         scene: a scene whose batch is the number of episodes.
-        controllers: one controller ``(obs, scene, agent) -> (B, scene.action_size)`` per player.
-        on_step: called as ``on_step(scene, result)`` after every step (recording, video).
+        controllers: one controller ``(obs, scene, agent) -> (B, scene.action_size)`` per player;
+            in a ball game the second is the env's opponent (it sees the mirrored scene).
+        on_step: called as ``on_step(scene, result)`` after every step (recording, video), with the
+            scene's :class:`~fluidrl.scenes.base.StepResult` (every player's terms, the events).
         on_episode: called as ``on_episode(k, metrics)`` when episode k ends (so a caller that is
             interrupted keeps the episodes that finished).
     """
     B = scene.batch
-    scene.reset(np.arange(B), [seed + k for k in range(B)])
+    env = FluidVectorEnv(scene, opponent=controllers[1] if scene.n_agents == 2 else None, autoreset=False)
+    obs, _ = env.reset(seed=seed)
     metrics: list[dict | None] = [None] * B
     ended = np.zeros(B, dtype=bool)
     steps = 0
     t0 = time.perf_counter()
     while not ended.all():
-        acts = [np.asarray(c(scene.observe(k), scene, k), dtype=np.float64).reshape(B, scene.action_size)
-                for k, c in enumerate(controllers)]
-        world = scene.joint_action(acts) if scene.n_agents == 2 else acts[0][:, None, :]
-        world[ended] = scene.idle_action()
-        res = scene.step(world)
+        action = np.asarray(controllers[0](obs, scene, 0), dtype=np.float64).reshape(B, scene.action_size)
+        obs, _, terminated, truncated, infos = env.step(action)
         steps += B
         if on_step is not None:
-            on_step(scene, res)
-        for b in np.flatnonzero((res.terminated | res.truncated) & ~ended):
+            on_step(scene, env.last_result)
+        # final_info marks the members whose episode ended on this step, once each; their metrics
+        # are read per member, so that each episode keeps its own keys in the scene's order
+        for b in np.flatnonzero(infos.get("_final_info", np.zeros(B, dtype=bool))):
             metrics[b] = scene.episode_metrics(int(b))
             ended[b] = True
             if on_episode is not None:
