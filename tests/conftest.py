@@ -30,9 +30,12 @@ def pytest_collection_modifyitems(config, items) -> None:
 
 @pytest.fixture(scope="session")
 def warm_kernels(request) -> None:
-    """Compile (or load from the cache) both kinds of step kernel once, before the first test that
-    steps a solver, and say how long that took: a cold cache costs minutes, which would otherwise
-    land on whichever test happens to run first."""
+    """Compile (or load from the cache) both kinds of step kernel once per test process, before the
+    first test that steps a solver, and say how long that took: a cold cache costs minutes, which
+    would otherwise land on whichever test happens to run first. Under pytest-xdist the workers
+    take the kinds in turn (gw0 smoke first, gw1 liquid first): each compiles one kind while the
+    other compiles the other, and then loads the second from the shared on-disk cache."""
+    import os
     import time
 
     import numpy as np
@@ -40,19 +43,27 @@ def warm_kernels(request) -> None:
     from fluidrl.solver import BatchSolver, BodySpec, FlowSpec, JetSpec, SolverConfig, step_kernel_cached
     from fluidrl.solver.spec import LiquidSpec
 
+    def smoke() -> None:
+        sim = BatchSolver(SolverConfig(nx=40, ny=24, threads=1), FlowSpec(jets=[JetSpec()], body=BodySpec(shape="ball")), 1)
+        sim.step()
+        sim.observed_field()
+
+    def liquid() -> None:
+        config = SolverConfig(nx=40, ny=24, threads=1, buoyancy="hydrostatic", pressure_split="plain",
+                              pressure=dict(method="mic0pcg"))
+        sim = BatchSolver(config, FlowSpec(jets=[JetSpec()], body=BodySpec(shape="ball"), liquid=LiquidSpec(depth=0.5)), 1)
+        sim.step()
+        sim.observed_field()
+        np.asarray(sim.u)
+
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
+    order = [smoke, liquid] if int(worker.removeprefix("gw") or 0) % 2 == 0 else [liquid, smoke]
     cached = {kind: step_kernel_cached(kind == "liquid") for kind in ("smoke", "liquid")}
     t0 = time.perf_counter()
-    smoke = FlowSpec(jets=[JetSpec()], body=BodySpec(shape="ball"))
-    sim = BatchSolver(SolverConfig(nx=40, ny=24, threads=1), smoke, 1)
-    sim.step()
-    liquid = SolverConfig(nx=40, ny=24, threads=1, buoyancy="hydrostatic", pressure_split="plain",
-                          pressure=dict(method="mic0pcg"))
-    sim = BatchSolver(liquid, FlowSpec(jets=[JetSpec()], body=BodySpec(shape="ball"), liquid=LiquidSpec(depth=0.5)), 1)
-    sim.step()
-    sim.observed_field()
-    np.asarray(sim.u)
+    for warm in order:
+        warm()
     reporter = request.config.pluginmanager.get_plugin("terminalreporter")
-    line = (f"kernels: warmed in {time.perf_counter() - t0:.1f} s (step kernels cached before: "
+    line = (f"kernels: warmed in {time.perf_counter() - t0:.1f} s by {worker} (step kernels cached before: "
             f"smoke {cached['smoke']}, liquid {cached['liquid']})")
     if reporter is not None:
         reporter.write_line(line)
