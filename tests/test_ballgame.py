@@ -218,11 +218,9 @@ def test_winwin_water_gate_scripted_pair_crosses_the_board() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="the scripted rally is 1.49x the no-jet rally (86.6 [80.7, 92.5] against 58.2 steps, "
-                          "seeds 0..19): the server pushes the ball over and the receiver does not return it", strict=True)
 def test_zerosum_water_gate_rally_and_server_points() -> None:
     """The scripted rally >= 1.5 x the rally with both jets off, and the server wins some points
-    (measured 86.6 [80.7, 92.5] against 58.2 [57.6, 58.7]; server won 0.95)."""
+    (measured 104.1 [87.4, 120.7] against 58.2 [57.6, 58.7], 1.45 crossings a point; server won 0.85)."""
     sc = make_scene("ballgame_zerosum", GATE_GRID, batch=20)
     scripted = evaluate(sc, [scripted_controller(sc)] * 2, seed=0).summary
     idle = [lambda obs, s, a: np.tile(s.idle_action(), (s.batch, 1))] * 2

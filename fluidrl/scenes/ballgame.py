@@ -153,7 +153,8 @@ class WinWinScript:
 @dataclass
 class ZeroSumScript:
     """The left player's law: the wall jet follows the ball's height, tilted up, and fires while
-    the ball is on its half, pushing it up and over the board; it waits mid-wall, off, otherwise."""
+    the ball is on its half, pushing it up and over the board; otherwise it waits, off, between
+    ``home`` and the ball's height (``k_ready``)."""
 
     tilt: float = 0.3
     """rad: the jet prefers to point this far above the horizontal (a push up and towards the board)."""
@@ -174,6 +175,9 @@ class ZeroSumScript:
     lift_offset: float = -0.2
     vy_fire: float = 100.0
     """m/s: fire only while the ball rises slower than this (a rising ball needs no push)."""
+    k_ready: float = 0.0
+    """While the ball is on the other half the jet waits at ``home + k_ready (y - home)``, following
+    the ball's height so that it is under a returned ball sooner (0: it waits at ``home``)."""
 
 
 # the water win-win game's gains: the best of a random search (30 draws over the gains and jet speeds
@@ -183,9 +187,11 @@ WATER_WINWIN = WinWinScript(vx_target=0.478, y_low=1.419, y_slope=0.59, k_vy=0.3
 
 # the water zero-sum game's: a random search (50 draws over the gains and jet speeds 8-13 m/s, then
 # 60 with the lift phase over 9-13 m/s, seeds 100-109) and a local one around its best (40 draws,
-# seeds 200-209), at 13 m/s, for the inflow jet and the tossed serve
-WATER_ZEROSUM = ZeroSumScript(tilt=0.109, aim_offset=-0.155, lead=0.017, reach=2.421, home=0.673, wn=13.043,
-                              y_lift=1.032, tilt_lift=0.463, lift_offset=-0.257, vy_fire=2.824)
+# seeds 200-209), at 13 m/s, for the inflow jet and the tossed serve; then 80 draws perturbing half
+# of those gains by a factor e^N(0, 0.25) each, with k_ready uniform in [0, 1.3] (seeds 100-109), the
+# best 8 re-measured on seeds 200-219 and the best of those kept
+WATER_ZEROSUM = ZeroSumScript(tilt=0.109, aim_offset=-0.162, lead=0.019, reach=2.873, home=0.673, wn=13.043,
+                              y_lift=1.032, tilt_lift=0.463, lift_offset=-0.257, vy_fire=2.824, k_ready=0.353)
 
 SCRIPTS = {("winwin", "smoke"): WinWinScript(), ("winwin", "liquid"): WATER_WINWIN,
            ("zerosum", "smoke"): ZeroSumScript(), ("zerosum", "liquid"): WATER_ZEROSUM}
@@ -377,7 +383,7 @@ class ZeroSumScene(BallGameScene):
         lift = y < p.y_lift
         prefer = np.where(lift, p.tilt_lift, p.tilt)
         offset = np.where(lift, p.lift_offset, p.aim_offset)
-        target = np.where(mine, y - np.maximum(x, 0.0) * np.tan(prefer), p.home)
+        target = np.where(mine, y - np.maximum(x, 0.0) * np.tan(prefer), p.home + p.k_ready * (y - p.home))
         target = np.clip(target, *self.own_track(agent))
         tilt = np.clip(np.arctan2(y + offset - jet[:, 0], np.maximum(x, 0.1)), -1.0, 1.0)
         tilt = np.where(mine, tilt, 0.0)

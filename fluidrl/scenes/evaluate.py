@@ -35,7 +35,7 @@ def interval(values, binary: bool = False, level: float = 0.95) -> tuple[float, 
     return m, float(m - half), float(m + half)
 
 
-BINARY_METRICS = ("success", "fell", "won", "lost", "draw")
+BINARY_METRICS = ("success", "fell", "won", "lost", "draw", "server", "server_won")
 """Metrics that are 0/1 per episode (their interval is Wilson's)."""
 
 
