@@ -273,6 +273,10 @@ def test_ball_game_trains_one_network_for_both_players_and_plays_head_to_head(tm
     samples = [float(line.split(",")[header.index("samples")]) for line in rows[1:]]
     assert samples == [4 * 12, 8 * 12]          # T x N an iteration: 2 games x 2 players x 12 steps
     assert sorted(p.name for p in (run / "policies").iterdir()) == ["policy_00001.pt", "policy_00002.pt"]
+    from fluidrl.rl.trainer import load_policy, policy_mode
+
+    _, meta = load_policy(run / "policies" / "policy_00001.pt")
+    assert (policy_mode(meta), meta["iteration"]) == ("sampled", 1)   # an opponent plays it as it was trained
     r = _fluidrl("play", "scene=ballgame_zerosum", f"controller={run}", f"opponent={run}/policies/policy_00001.pt",
                  *CLI_TINY[:2], "scene.steps=12", "episodes=2", "record=false", f"hydra.run.dir={tmp_path / 'p'}",
                  cwd=tmp_path)

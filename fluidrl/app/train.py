@@ -73,7 +73,9 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     horizon = algo.horizon or scene.steps
     metric = TASK_METRIC.get(scene.kind, "return")
     evaluator = _evaluator(train, scene, eval_reward or reward, solver, out, snapshot=lambda path: save_atomic(
-        {"meta": trainer.meta, "state_dict": trainer.policy.state_dict()}, path))
+        # written at the sampled policy's evaluation: an opponent plays it as trained (sampled actions)
+        {"meta": {**trainer.meta, "mode": "sampled", "iteration": trainer.iteration},
+         "state_dict": trainer.policy.state_dict()}, path))
     start = _next_iteration(out) if train.resume else 0
     field_writer = _field_writer(train, algo, scene, solver, out, start) if train.save_fields else None
     rrd = "train.rrd" if not train.resume else f"train_from_{start:05d}.rrd"
