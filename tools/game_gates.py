@@ -16,28 +16,20 @@ import time
 from pathlib import Path
 
 from fluidrl.app import make_scene
+from fluidrl.app.play import make_controller
 from fluidrl.atomic import write_json_atomic
-from fluidrl.scenes.env import idle_controller, random_controller
 from fluidrl.scenes.evaluate import evaluate
-from fluidrl.scenes.scripted import scripted_controller
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "results" / "games" / "gates.json"
 GRID = ["solver.threads=2", "solver.nx=80", "solver.ny=48"]
 
 
-def controllers(scene, kind: str) -> list:
-    players = scene.n_agents
-    if kind == "scripted":
-        return [scripted_controller(scene)] * players
-    if kind == "random":
-        return [random_controller(k + 1) for k in range(players)]
-    return [idle_controller] * players
-
-
 def measure(name: str, kind: str, episodes: int) -> dict:
     scene = make_scene(name, GRID, batch=episodes)
     t0 = time.perf_counter()
-    summary = evaluate(scene, controllers(scene, kind), seed=0).summary
+    # each player its own controller; random players draw from generators seeded 1, 2
+    players = [make_controller(kind, scene, k + 1) for k in range(scene.n_agents)]
+    summary = evaluate(scene, players, seed=0).summary
     row = {"scene": name, "ctrl": kind, "n": episodes, "ov": " ".join(GRID[1:]), "wall": round(time.perf_counter() - t0, 1)}
     row.update({k: [round(float(v), 3) for v in mlh] for k, mlh in summary.items()})
     return row
