@@ -23,7 +23,10 @@ algo:
 seed: 0                     # networks, action noise and training episodes
 eval_every: 10              # evaluate every k iterations (and after the last)
 eval_episodes: 20           # the evaluation protocol: 20 seeded episodes, each of the sampled policy and its mean action
-eval_seed: 0                # evaluation episode k starts from seed eval_seed + k (training seeds are >= 2^31)
+eval_seed: 0                # validation episode k starts from seed eval_seed + k (training seeds are >= 2^31);
+                            # the validation evaluations choose best.pt
+test_episodes: 20           # the kept controller (best.pt, its mode) scored once at the end on episodes no choice saw (0: none)
+test_seed: 1000000          # test episode k starts from seed test_seed + k (after the validation episodes)
 record_every: 5             # steps between recorded frames of the evaluation episode (episodes/eval_<k>.rrd)
 torch_threads: 1            # torch's threads (0: all cores); solver.threads sets the solver's. One: the networks are small and
                             # torch's spinning second thread slowed the solver's threads ~2x (docs/training.md)

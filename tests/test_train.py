@@ -76,6 +76,43 @@ def test_training_and_evaluation_seeds_are_disjoint() -> None:
     assert episode_seeds(0, 3, 4) == episode_seeds(0, 3, 4) != episode_seeds(1, 3, 4)
 
 
+def test_the_kept_controller_is_scored_once_on_test_episodes_after_the_last_iteration(tmp_path: Path) -> None:
+    """Validation evaluations (every eval_every iterations, from eval_seed) choose best.pt; when the
+    iterations are done, best.pt in its mode is scored once on the test episodes (from test_seed),
+    and a run killed between its last iteration and its test runs only the test on resume."""
+    calls: list[tuple[int, str, str]] = []
+
+    def evaluate(act, iteration, mode, split):
+        calls.append((iteration, mode, split))
+        score = {"validation": 1.0 + iteration + (mode == "mean"), "test": 7.0}[split]
+        return {"distance": (score, score - 0.5, score + 0.5)}
+
+    def trainer(out):
+        tr = _trainer(out)
+        tr.evaluate, tr.train.eval_every, tr.task_metric, tr.lower_is_better = evaluate, 1, "distance", True
+        return tr
+
+    tr = trainer(tmp_path / "run")
+    tr.test = lambda: None   # killed before its test: the iterations are checkpointed, no test
+    tr.run()
+    assert [c[2] for c in calls] == ["validation"] * 4
+    assert tr.best == {"iteration": 1, "mode": "sampled", "score": 2.0, "metric": "distance"}
+    resumed = trainer(tmp_path / "run")
+    resumed.restore(tmp_path / "run")
+    calls.clear()
+    resumed.run()
+    assert calls == [(1, "sampled", "test")]    # best.pt's iteration and mode, on the test split only
+    assert resumed.test_result["metrics"] == {"distance": [7.0, 6.5, 7.5]}
+    assert (resumed.test_result["file"], resumed.test_result["seed"]) == ("best.pt", 1000000)
+    assert resumed.history[-1]["test/distance"] == 7.0 and "test/distance,test/distance_low" in (
+        tmp_path / "run" / "metrics.csv").read_text()
+    again = trainer(tmp_path / "run")
+    again.restore(tmp_path / "run")
+    calls.clear()
+    again.run()
+    assert calls == [] and again.test_result == resumed.test_result   # tested once
+
+
 def test_mean_init_sets_the_initial_mean_action() -> None:
     from fluidrl.rl.networks import Policy, to_tensors
 
@@ -116,7 +153,7 @@ def _fluidrl(*args: str, cwd: Path, timeout: int = 300) -> subprocess.CompletedP
 
 
 CLI_TINY = ["solver.nx=40", "solver.ny=24", "scene.steps=8", "algo.trajectories=2", "algo.ae_steps=2", "algo.ae_warmup_steps=4",
-            "eval_episodes=2", "eval_every=1", "progress=false"]
+            "eval_episodes=2", "eval_every=1", "test_episodes=2", "progress=false"]
 
 
 @pytest.fixture(scope="module")
@@ -147,6 +184,29 @@ def test_cli_trains_resumes_and_plays(cli_run: Path, tmp_path: Path) -> None:
     assert "frames/s" in r.stdout
 
 
+def test_a_run_ends_with_its_kept_controller_scored_on_test_episodes_that_play_reproduces(cli_run: Path,
+                                                                                          tmp_path: Path) -> None:
+    """train.json, metrics.csv and result.json carry the test score of best.pt (2 episodes from seed
+    10^6, disjoint from the validation episodes 0..1 that chose it); ``fluidrl play`` of the run on
+    those episodes plays the same controller with the same noise and scores the same."""
+    import csv
+    import json
+
+    summary = json.loads((cli_run / "train.json").read_text())
+    test = summary["test"]
+    assert (test["file"], test["seed"], test["episodes"]) == ("best.pt", 1000000, 2)
+    assert test["mode"] == summary["best"]["mode"] and test["iteration"] == summary["best"]["iteration"]
+    last = list(csv.DictReader((cli_run / "metrics.csv").open()))[-1]
+    assert float(last["test/distance"]) == pytest.approx(test["metrics"]["distance"][0], rel=1e-5)
+    result = json.loads((cli_run / "result.json").read_text())
+    assert result["metrics"]["test/distance"] == test["metrics"]["distance"]
+    r = _fluidrl("play", f"controller={cli_run}", "scene.steps=8", "episodes=2", "seed=1000000", "record=false",
+                 f"hydra.run.dir={tmp_path / 'p'}", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    played = json.loads((tmp_path / "p" / "play.json").read_text())["summary"]["distance"]
+    assert played == pytest.approx(test["metrics"]["distance"], rel=1e-9)
+
+
 def test_a_run_refuses_a_training_run_directory_as_the_command_line_does(tmp_path: Path) -> None:
     """The run checks its directory with the same function as the CLI's pre-check (a run started
     from Python, or a directory filled between the check and the run, is refused the same way)."""
@@ -167,6 +227,7 @@ def test_a_run_refuses_a_training_run_directory_as_the_command_line_does(tmp_pat
     (["train", "hydra.run.dir={run}"], "already holds a training run"),
     (["train", "scene=ballgame_winwin", "algo.trajectories=5"], "algo.trajectories"),   # both players of T / 2 games
     (["train", "algo.delta=0.5"], "algo.delta"),
+    (["train", "test_seed=10"], "test_seed"),                                   # inside the validation episodes 0..19
     (["train", "policy=paper", "scene.observation=low_dim"], "scene.observation=field"),
     (["train", "policy.mean_init=[0.5]"], "policy.mean_init"),                  # one value for three outputs
     (["train", "policy.mean_init=[0,0,2]"], "policy.mean_init"),                # outside the action range

@@ -154,18 +154,24 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     line = ", ".join(f"{k} {ev[k]:.3g} [{ev[k + '_low']:.3g}, {ev[k + '_high']:.3g}]" for k in ev
                      if not k.endswith(("_low", "_high")))
     print(f"{scene.name}: {trainer.iteration} iterations, {summary['samples']} samples, {summary['wall_s']:.0f} s; "
-          f"evaluation ({train.eval_episodes} episodes from seed {train.eval_seed}, the sampled policy): {line}")
+          f"last validation ({train.eval_episodes} episodes from seed {train.eval_seed}, the sampled policy): {line}")
     if trainer.best is not None:
         b = trainer.best
-        print(f"best.pt (what fluidrl play controller=<run> plays): iteration {b['iteration']}, {b['mode']} actions, "
-              f"{b['metric']} {b['score']:.3g}")
+        print(f"best.pt (what fluidrl play controller=<run> plays), chosen on the validation episodes: iteration "
+              f"{b['iteration']}, {b['mode']} actions, {b['metric']} {b['score']:.3g} there")
+    if trainer.test_result is not None:
+        t = trainer.test_result
+        line = ", ".join(f"{k} {m:.3g} [{lo:.3g}, {hi:.3g}]" for k, (m, lo, hi) in t["metrics"].items())
+        print(f"test ({t['episodes']} episodes from seed {t['seed']}, never used for a choice; {t['file']}, "
+              f"{t['mode']} actions): {line}")
     print(f"run: {out}  (fluidrl play controller={out} ...; rerun {out / rrd})")
     return summary
 
 
 def _evaluator(train: TrainConfig, scene, eval_reward, solver, out: Path, snapshot):
-    """The trainer's ``evaluate(act, iteration, mode)``: the protocol's episodes (``train.eval_episodes``
-    from ``train.eval_seed``) scored on ``eval_reward``, episode 0 recorded; a ball game also plays
+    """The trainer's ``evaluate(act, iteration, mode, split)``: the protocol's episodes (validation:
+    ``train.eval_episodes`` from ``train.eval_seed``; test: ``train.test_episodes`` from
+    ``train.test_seed``) scored on ``eval_reward``, episode 0 recorded; a ball game also plays
     head to head against the scripted player and keeps each sampled-mode policy through
     ``snapshot(path)`` (``policies/policy_<k>.pt``, for ``fluidrl play opponent=...``)."""
     from fluidrl.log.rerun_log import RerunLogger
@@ -175,14 +181,16 @@ def _evaluator(train: TrainConfig, scene, eval_reward, solver, out: Path, snapsh
     from fluidrl.scenes.scripted import scripted_controller
 
     two_player = scene.kind in TWO_PLAYER_KINDS
-    eval_scenes: dict[str, object] = {}
+    eval_scenes: dict[int, dict[str, object]] = {}   # episodes -> prefix -> batched scene
     # music trains on its fixed sheets of common random numbers and is scored on fresh sheets
     fresh = replace(scene, fixed_sheet=False) if getattr(scene, "fixed_sheet", False) else scene
 
-    def recorded_evaluation(sc_eval, controllers, iteration: int, mode: str):
-        """The protocol's episodes, episode 0 recorded to episodes/eval_<k>_<mode>.rrd."""
-        rec = RerunLogger(out / "episodes" / f"eval_{iteration:05d}_{mode}.rrd",
-                          recording_id=f"{scene.name}-eval-{iteration}-{mode}")
+    def recorded_evaluation(sc_eval, controllers, iteration: int, mode: str, split: str, seed: int):
+        """The protocol's episodes, episode 0 recorded to episodes/eval_<k>_<mode>.rrd (the test's
+        to episodes/test_<k>_<mode>.rrd)."""
+        name = "eval" if split == "validation" else split
+        rec = RerunLogger(out / "episodes" / f"{name}_{iteration:05d}_{mode}.rrd",
+                          recording_id=f"{scene.name}-{name}-{iteration}-{mode}")
         ended = [False]
 
         def on_step(s, res):
@@ -193,28 +201,32 @@ def _evaluator(train: TrainConfig, scene, eval_reward, solver, out: Path, snapsh
             ended[0] = ended[0] or bool(res.terminated[0] or res.truncated[0])
 
         with rec:   # an interrupted evaluation keeps eval_<k>.partial.rrd
-            return evaluate(sc_eval, controllers, seed=train.eval_seed, on_step=on_step)
+            return evaluate(sc_eval, controllers, seed=seed, on_step=on_step)
 
-    def evaluator(act, iteration: int, mode: str) -> dict:
-        if not eval_scenes:
-            eval_scenes[""] = build_scene(fresh, eval_reward, solver, batch=train.eval_episodes)
+    def evaluator(act, iteration: int, mode: str, split: str = "validation") -> dict:
+        episodes, seed = ((train.eval_episodes, train.eval_seed) if split == "validation"
+                          else (train.test_episodes, train.test_seed))
+        scenes = eval_scenes.setdefault(episodes, {})   # a batch is reset from each evaluation's seeds
+        if not scenes:
+            scenes[""] = build_scene(fresh, eval_reward, solver, batch=episodes)
             if fresh is not scene:
-                eval_scenes["sheet_"] = build_scene(scene, eval_reward, solver, batch=train.eval_episodes)
+                scenes["sheet_"] = build_scene(scene, eval_reward, solver, batch=episodes)
             if two_player:
-                eval_scenes["h2h_"] = build_scene(scene, eval_reward, solver, batch=train.eval_episodes)
-        if two_player and mode == "sampled":   # earlier policies, for head-to-head games (fluidrl play opponent=...)
+                scenes["h2h_"] = build_scene(scene, eval_reward, solver, batch=episodes)
+        if two_player and mode == "sampled" and split == "validation":
+            # earlier policies, for head-to-head games (fluidrl play opponent=...)
             snapshot(out / "policies" / f"policy_{iteration:05d}.pt")
 
         def learned(obs, sc, agent):
             return act(obs)
 
         summary: dict = {}
-        for prefix, sc_eval in eval_scenes.items():
+        for prefix, sc_eval in scenes.items():
             # self-play in a ball game (both players the learned policy); h2h_: the learned left
             # player against the scripted right one; sheet_: music on its training sheets
             controllers = [learned, scripted_controller(sc_eval)] if prefix == "h2h_" else [learned] * sc_eval.n_agents
-            result = (recorded_evaluation(sc_eval, controllers, iteration, mode) if not prefix
-                      else evaluate(sc_eval, controllers, seed=train.eval_seed))
+            result = (recorded_evaluation(sc_eval, controllers, iteration, mode, split, seed) if not prefix
+                      else evaluate(sc_eval, controllers, seed=seed))
             summary.update({prefix + k: v for k, v in result.summary.items()})
         return summary
 
@@ -244,6 +256,7 @@ def _summary(trainer, train: TrainConfig, scene, out: Path, configs: dict) -> di
         "eval": {k[5:]: v for k, v in last_eval.items() if k.startswith("eval/")},
         "eval_mean": {k[10:]: v for k, v in last_eval.items() if k.startswith("eval_mean/")},
         "best": trainer.best,
+        "test": trainer.test_result,
         "run_dir": str(out),
     }
 
@@ -304,7 +317,8 @@ def train_job(cfg: DictConfig):
     field = 4 * 2 * solver.nx * solver.ny if scene.observation == "field" else 0
     # a rollout's sampled fields (float32, 2 x ny x nx each) are held as an array and as a tensor,
     # and the autoencoder keeps ae_window - 1 iterations of them besides
-    estimate_memory(solver, {"algo.trajectories": algo.trajectories, "eval_episodes": train.eval_episodes},
+    estimate_memory(solver, {"algo.trajectories": algo.trajectories, "eval_episodes": train.eval_episodes,
+                             **({"test_episodes": train.test_episodes} if train.test_episodes != train.eval_episodes else {})},
                     {"algo.horizon": field * samples * (algo.ae_window + 1)})
     return train, algo, policy, scene, reward, solver
 
@@ -358,5 +372,8 @@ def run_train(cfg: DictConfig, output_dir: str | Path, reraise: bool = True) -> 
                            eval_reward=eval_reward)
         ev = result.value["eval"]
         result.metrics = {k: [ev[k], ev[f"{k}_low"], ev[f"{k}_high"]] for k in ev if not k.endswith(("_low", "_high"))}
+        test = result.value["test"]
+        if test is not None:
+            result.metrics.update({f"test/{k}": v for k, v in test["metrics"].items()})
         result.objective = float(ev.get("return", float("nan")))
     return result.value if result.record.status == "finished" else None

@@ -150,7 +150,13 @@ class TrainConfig:
     """Evaluate every k iterations (and after the last)."""
     eval_episodes: int = 20
     eval_seed: int = 0
-    """Evaluation episode k starts from seed eval_seed + k (training seeds are >= 2^31: disjoint)."""
+    """Validation episode k starts from seed eval_seed + k (training seeds are >= 2^31: disjoint).
+    The validation evaluations choose ``best.pt``, so their score of it is biased upwards."""
+    test_episodes: int = 20
+    """Episodes the kept controller (``best.pt``, in its mode) is scored on once, when the run
+    ends: the test set, never used for a choice (0: no test)."""
+    test_seed: int = 1000000
+    """Test episode k starts from seed test_seed + k: disjoint from the validation episodes."""
     record_every: int = 5
     """Steps between frames of the evaluation episode recorded with its fields."""
     torch_threads: int = 1
@@ -178,6 +184,10 @@ class TrainConfig:
         _check(1 <= self.eval_every <= 10**6, "eval_every", "in [1, 1e6]", self.eval_every)
         _check(1 <= self.eval_episodes <= 256, "eval_episodes", "in [1, 256]", self.eval_episodes)
         _check(0 <= self.eval_seed <= 2**31 - 1 - self.eval_episodes, "eval_seed", "in [0, 2^31 - eval_episodes)", self.eval_seed)
+        _check(0 <= self.test_episodes <= 256, "test_episodes", "in [0, 256] (0: no test)", self.test_episodes)
+        _check(self.eval_seed + self.eval_episodes <= self.test_seed <= 2**31 - 1 - self.test_episodes, "test_seed",
+               f"in [eval_seed + eval_episodes, 2^31 - test_episodes) = [{self.eval_seed + self.eval_episodes}, "
+               f"{2**31 - 1 - self.test_episodes}] (disjoint from the validation episodes)", self.test_seed)
         _check(self.record_every >= 1, "record_every", ">= 1", self.record_every)
         _check(0 <= self.torch_threads <= 256, "torch_threads", "in [0, 256]", self.torch_threads)
         _check(0 <= self.pretrain_steps <= 10**7, "pretrain_steps", "in [0, 1e7]", self.pretrain_steps)

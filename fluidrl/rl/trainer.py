@@ -7,6 +7,7 @@ The trainer sees the scene only through gymnasium's vector-env API and an ``eval
 
 from __future__ import annotations
 
+import copy
 import csv
 import io
 import math
@@ -33,9 +34,14 @@ class TrainingDiverged(RuntimeError):
     """The policy or the KL of its step is no longer finite: training cannot go on."""
 
 
-Evaluator = Callable[[Callable[[dict], np.ndarray], int, str], dict]
-"""``evaluate(act, iteration, mode)`` -> {metric: (mean, low, high)}: the scene's protocol with the
-controller ``act(obs) -> (B, A)``; ``mode`` (one of :data:`EVAL_MODES`) names it in recordings."""
+Evaluator = Callable[[Callable[[dict], np.ndarray], int, str, str], dict]
+"""``evaluate(act, iteration, mode, split)`` -> {metric: (mean, low, high)}: the scene's protocol
+with the controller ``act(obs) -> (B, A)`` on the episodes of ``split`` (one of :data:`SPLITS`);
+``mode`` (one of :data:`EVAL_MODES`) names it in recordings."""
+
+SPLITS = ("validation", "test")
+"""The evaluation episodes: ``validation`` (from ``eval_seed``, every ``eval_every`` iterations,
+what chooses ``best.pt``) and ``test`` (from ``test_seed``, once, the kept controller only)."""
 
 EVAL_MODES = {"sampled": "eval", "mean": "eval_mean"}
 """The evaluated controllers and their metric groups: the sampled policy that TRPO optimises
@@ -147,7 +153,9 @@ class Trainer:
         self.ae_buffer: list[torch.Tensor] = []
         """The sampled fields of the ae_window - 1 iterations before this one (compressed, float32)."""
         self.best: dict | None = None
-        """The best evaluation so far: iteration, mode, score (``best.pt`` holds its policy)."""
+        """The best validation evaluation so far: iteration, mode, score (``best.pt`` holds its policy)."""
+        self.test_result: dict | None = None
+        """The kept controller's score on the test episodes (:meth:`test`), once the run has ended."""
 
     # ------------------------------------------------------------------------------------------
     # state
@@ -157,7 +165,7 @@ class Trainer:
                 "policy": self.policy.state_dict(), "value_opt": self.value_opt.state_dict(),
                 "ae_opt": self.ae_opt.state_dict() if self.ae_opt else None,
                 "return_norm": self.return_norm.state_dict(), "generator": self.generator.get_state(),
-                "history": self.history, "ae_buffer": self.ae_buffer, "best": self.best}
+                "history": self.history, "ae_buffer": self.ae_buffer, "best": self.best, "test": self.test_result}
 
     def save(self) -> None:
         save_atomic({"meta": {**self.meta, "mode": "sampled", "iteration": self.iteration},
@@ -177,17 +185,57 @@ class Trainer:
         self.iteration, self.delta, self.history = int(data["iteration"]), float(data["delta"]), list(data["history"])
         self.ae_buffer = list(data.get("ae_buffer", []))
         self.best = data.get("best")
+        self.test_result = data.get("test")
 
     # ------------------------------------------------------------------------------------------
     # Algorithm 1
     # ------------------------------------------------------------------------------------------
     def run(self, on_iteration: Callable[[dict], None] | None = None) -> list[dict[str, float]]:
+        """Iterate to ``algo.iterations``, then score the kept controller on the test episodes
+        (once: a resumed run that finished its iterations runs only the test it lacks)."""
         algo = self.algo
         while self.iteration < algo.iterations:
             row = self.iterate()
             if on_iteration is not None:
                 on_iteration(row)
+        if self.test_result is None and self.evaluate is not None and self.train.test_episodes > 0 and self.history:
+            self.test()
         return self.history
+
+    def test(self) -> dict:
+        """Score the controller ``fluidrl play controller=<run>`` plays (``best.pt`` in its mode, else
+        the last policy sampled) on the test episodes; its metrics join the last row of the history
+        as ``test/<metric>`` (and ``metrics.csv``), the whole record is :attr:`test_result`."""
+        kept = self.out / "best.pt"
+        policy = copy.deepcopy(self.policy)
+        if self.best is not None and kept.is_file():
+            policy.load_state_dict(load(kept, "test")["state_dict"])
+            source = {"file": "best.pt", "iteration": self.best["iteration"], "mode": self.best["mode"]}
+        else:
+            source = {"file": "policy.pt", "iteration": self.iteration, "mode": "sampled"}
+        policy.eval()
+        t0 = time.perf_counter()
+        summary = self.evaluate(self._controller(policy, source["mode"], self.train.test_seed), source["iteration"],
+                                source["mode"], "test")
+        row = self.history[-1]
+        for k, (mean, lo, hi) in summary.items():
+            row[f"test/{k}"], row[f"test/{k}_low"], row[f"test/{k}_high"] = mean, lo, hi
+        row["time/test"] = time.perf_counter() - t0
+        self.test_result = {**source, "episodes": self.train.test_episodes, "seed": self.train.test_seed,
+                            "metrics": {k: list(v) for k, v in summary.items()}}
+        self.save()
+        self.write_logs(row)
+        return self.test_result
+
+    @staticmethod
+    def _controller(policy: Policy, mode: str, seed: int) -> Callable[[dict], np.ndarray]:
+        """``act(obs)`` of an evaluated controller: the sampled policy, its noise stream seeded from
+        the episodes' first seed (so ``fluidrl play`` of the same episodes draws the same noise), or
+        the mean action."""
+        if mode == "sampled":
+            noise = torch.Generator().manual_seed(EVAL_NOISE_SEED + seed)
+            return lambda o: policy.act(o, deterministic=False, generator=noise)
+        return lambda o: policy.act(o, deterministic=True)
 
     def iterate(self) -> dict[str, float]:
         algo, policy = self.algo, self.policy
@@ -281,6 +329,7 @@ class Trainer:
             value_loss = self.fit_value(self._latents(obs) if latent is None else latent, returns)
 
         self.iteration = i + 1
+        self.test_result = None   # a test scored the controller kept before this iteration
         row: dict[str, float] = {"iteration": float(self.iteration), "samples": float(self.iteration * ro.size)}
         eps = ro.episodes
         row["rollout/return"] = float(np.mean([e["return"] for e in eps])) if eps else float("nan")
@@ -323,17 +372,9 @@ class Trainer:
         """Both evaluated controllers into ``row``; ``best.pt`` where one beats the best so far on
         the task metric (the rule ``fluidrl play controller=<run>`` follows: it plays ``best.pt`` in
         the mode it was evaluated in)."""
-        policy = self.policy
         for mode, group in EVAL_MODES.items():
-            if mode == "sampled":
-                noise = torch.Generator().manual_seed(EVAL_NOISE_SEED + self.train.eval_seed)
-
-                def act(o, noise=noise):
-                    return policy.act(o, deterministic=False, generator=noise)
-            else:
-                def act(o):
-                    return policy.act(o, deterministic=True)
-            summary = self.evaluate(act, self.iteration, mode)
+            act = self._controller(self.policy, mode, self.train.eval_seed)
+            summary = self.evaluate(act, self.iteration, mode, "validation")
             for k, (mean, lo, hi) in summary.items():
                 row[f"{group}/{k}"], row[f"{group}/{k}_low"], row[f"{group}/{k}_high"] = mean, lo, hi
             score = row.get(f"{group}/{self.task_metric}")
@@ -342,7 +383,7 @@ class Trainer:
             better = self.best is None or (score < self.best["score"] if self.lower_is_better else score > self.best["score"])
             if better:
                 self.best = {"iteration": self.iteration, "mode": mode, "score": float(score), "metric": self.task_metric}
-                save_atomic({"meta": {**self.meta, **self.best}, "state_dict": policy.state_dict()}, self.out / "best.pt")
+                save_atomic({"meta": {**self.meta, **self.best}, "state_dict": self.policy.state_dict()}, self.out / "best.pt")
         if self.best is not None:
             row["best/iteration"], row["best/score"] = float(self.best["iteration"]), self.best["score"]
             row["best/sampled"] = float(self.best["mode"] == "sampled")
