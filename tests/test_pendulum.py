@@ -19,7 +19,10 @@ def test_trpo_balances_the_pendulum() -> None:
 
     torch.set_num_threads(1)
     returns = []
-    for seed in range(3):
+    for seed in range(5):
         with tempfile.TemporaryDirectory() as d:
             returns.append(train_fluidrl(seed, Path(d))[0])
-    assert np.median(returns) >= -250, returns   # a swing-up and hold; a random policy scores about -1200
+    # every seed swings up and holds from each of the 10 starts: one failed swing-up (about -1,490
+    # for that episode) puts a seed's mean below -250; a random policy scores about -1200
+    assert min(returns) >= -250, returns
+    assert np.median(returns) >= -176, returns   # within 10 % of sb3-contrib's median, about -160

@@ -96,6 +96,9 @@ def test_balance_reward_terms_on_constructed_states() -> None:
     np.testing.assert_allclose(spin, [5.0, 5.0 * np.exp(-4.0), 5.0 * np.exp(-1.0)])
     # the maximum of Eq. 5 (+ spin) is the sum of the weights, reached at rest on target, jet off
     assert sum(v[0] for v in balance_terms(w, centre, vel, np.zeros(3), target, np.ones(3), 1.0).values()) == 18.0
+    # a position length l scales the distance: 1 m off c* under l = 0.5 m is exp(-4) of the peak
+    sharp = balance_terms(BalanceReward(length=0.5), centre, vel, on, target)["position"]
+    np.testing.assert_allclose(sharp, [10.0, 10.0 * np.exp(-4.0), 10.0 * np.exp(-4.0)])
 
 
 # ------------------------------------------------------------------------------------------------

@@ -20,7 +20,7 @@ from fluidrl.log.result import read_result
 
 # Each job: one iteration of 2 x 8 samples on a 40 x 24 grid, evaluated on 2 episodes.
 TINY = ["algo.iterations=1", "algo.trajectories=2", "algo.horizon=8", "algo.ae_steps=2", "algo.ae_warmup_steps=2", "algo.value_epochs=1",
-        "eval_episodes=2", "solver.nx=40", "solver.ny=24", "scene.steps=8", "solver.threads=1", "torch_threads=1",
+        "eval_episodes=2", "test_episodes=2", "solver.nx=40", "solver.ny=24", "scene.steps=8", "solver.threads=1", "torch_threads=1",
         "sweep.eval_episodes=2", "sweep.fresh_episodes=3", "sweep.top=2"]
 
 
@@ -53,6 +53,10 @@ def test_a_grid_sweep_is_summarised_the_best_marked_and_a_second_run_launches_no
     assert summary["best"]["return"][0] == max(f["return"][0] for f in summary["fresh"])
     assert ("distinguishable" in summary["verdict"]) and isinstance(summary["distinguishable"], bool)
     assert (sweep / "best").resolve() == (sweep / summary["best"]["job"]).resolve()
+    # the selected controller's score on episodes that chose nothing: its job's own test
+    chosen = json.loads((sweep / summary["best"]["job"] / "train.json").read_text())["test"]
+    assert summary["best_test"]["distance"] == chosen["metrics"]["distance"] and chosen["seed"] == 1000000
+    assert "**Its test**" in (sweep / "summary.md").read_text()
     for name in ("summary.csv", "summary.md", "curves.png", "curves.rrd"):
         assert (sweep / name).stat().st_size > 0
     assert len((sweep / "summary.csv").read_text().splitlines()) == 1 + 8
@@ -165,3 +169,13 @@ def test_every_grid_file_composes_into_a_sweep_job(grid: str) -> None:
     sweep, train, algo, *_ = sweep_job(cfg)
     assert sweep.top >= 1 and algo.iterations >= 1
     assert grid == "base" or len(cfg.hydra.sweeper.params) >= 2
+
+
+def test_a_sweep_whose_selection_episodes_overlap_the_jobs_test_episodes_is_refused(tmp_path: Path, capsys) -> None:
+    """The fresh episodes choose the sweep's controller, so they may not be its jobs' test episodes."""
+    with pytest.raises(SystemExit) as exit_info:
+        _sweep(tmp_path, "reward.w_e=0", "sweep.fresh_seed=999999")
+    err = capsys.readouterr().err
+    assert exit_info.value.code == 2 and len(err.splitlines()) == 1, err
+    assert "sweep.fresh_seed" in err and "test episodes" in err, err
+    assert not (tmp_path / "sweep").exists()

@@ -264,10 +264,10 @@ def test_play_of_a_run_takes_its_scene_and_grid(cli_run: Path, tmp_path: Path, m
     assert play_overrides(["controller=scripted"]) == ["controller=scripted"]
 
 
-def test_shipped_controllers_load_play_on_their_grid_and_match_their_record(tmp_path: Path) -> None:
+def test_shipped_controllers_load_play_on_their_grid_and_match_their_record() -> None:
     """Each controller in ``fluidrl/controllers/`` is a policy file the weights-only loader reads,
     whose meta agrees with the record beside it; ``fluidrl play controller=<name>`` resolves it to
-    the scene and grid it was trained on and plays it."""
+    the scene and grid it was trained on."""
     import json
 
     from fluidrl.app import play_overrides
@@ -281,12 +281,61 @@ def test_shipped_controllers_load_play_on_their_grid_and_match_their_record(tmp_
         record = json.loads(path.with_suffix(".json").read_text())
         assert (record["mode"], record["iteration"], record["metric"]) == (meta["mode"], meta["iteration"], meta["metric"])
         assert record["score"] == pytest.approx(meta["score"], rel=1e-12)
+        assert (record["test"]["mode"], record["test"]["iteration"]) == (meta["mode"], meta["iteration"])
+        assert record["test"]["seed"] >= record["validation"]["seed"] + record["validation"]["episodes"]
         nx, ny = meta["grid"]
         assert play_overrides([f"controller={name}"]) == [f"scene={meta['scene']}", f"controller={path}",
                                                           f"solver.nx={nx}", f"solver.ny={ny}"]
-    r = _fluidrl("play", "controller=balance_smoke_ball", "episodes=1", "scene.steps=10", "record=false",
-                 f"hydra.run.dir={tmp_path / 'p'}", cwd=tmp_path)
+
+
+def _rescore(name: str, episodes: int, tmp_path: Path) -> tuple[dict, dict]:
+    """(the record's test metrics, the same controller's metrics on today's code): ``fluidrl play``
+    on the first ``episodes`` of the record's test episodes."""
+    import json
+
+    from fluidrl.controllers import shipped_file
+
+    record = json.loads(shipped_file(name).with_suffix(".json").read_text())
+    r = _fluidrl("play", f"controller={name}", f"episodes={episodes}", f"seed={record['test']['seed']}", "record=false",
+                 f"hydra.run.dir={tmp_path / name}", cwd=tmp_path, timeout=900)
     assert r.returncode == 0, r.stderr[-2000:]
+    return record, json.loads((tmp_path / name / "play.json").read_text())["summary"]
+
+
+def _shipped_names() -> list[str]:
+    from fluidrl.controllers import shipped
+
+    return shipped()
+
+
+@pytest.mark.parametrize("name", _shipped_names())
+def test_shipped_controllers_score_their_record_on_todays_code(name: str, tmp_path: Path) -> None:
+    """Re-scored on its first 4 test episodes, each shipped controller's recorded test score (20
+    episodes) lies within the 95 % interval of today's: a change to the solver, the scene or the
+    policy that breaks it fails here (the slow lane re-scores all 20)."""
+    record, today = _rescore(name, 4, tmp_path)
+    metric = record["metric"]
+    low, high = today[metric][1], today[metric][2]
+    assert low <= record["test"]["metrics"][metric][0] <= high, (record["test"]["metrics"][metric], today[metric])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", _shipped_names())
+def test_shipped_controllers_reproduce_their_record_on_all_test_episodes(name: str, tmp_path: Path) -> None:
+    """All 20 test episodes: the recorded score lies within today's interval, and every metric's
+    mean within the record's (on unchanged code the two are the same numbers)."""
+    record, today = _rescore(name, record_episodes(name), tmp_path)
+    for key, (mean, low, high) in record["test"]["metrics"].items():
+        assert today[key][1] <= mean <= today[key][2], (key, mean, today[key])
+        assert low <= today[key][0] <= high, (key, today[key], (mean, low, high))
+
+
+def record_episodes(name: str) -> int:
+    import json
+
+    from fluidrl.controllers import shipped_file
+
+    return int(json.loads(shipped_file(name).with_suffix(".json").read_text())["test"]["episodes"])
 
 
 def test_sampled_fields_go_to_hdf5_and_pretrain_the_autoencoder(tmp_path: Path) -> None:

@@ -11,7 +11,7 @@ sweep:
   eval_seed: 0
   top: 3                    # the best controller of the 3 best settings again on fresh episodes
   fresh_episodes: 20
-  fresh_seed: 1000000
+  fresh_seed: 500000        # after the ranking's episodes, before the jobs' test episodes (test_seed: 10^6)
 
 hydra:
   sweep:

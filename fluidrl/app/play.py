@@ -154,18 +154,17 @@ def trained_controller(run_dir: Path, seed: int = 0):
     action); no decoder, no gradients."""
     import torch
 
-    from fluidrl.rl.trainer import EVAL_NOISE_SEED, load_policy, policy_mode
+    from fluidrl.rl.trainer import controller, load_policy, policy_mode
 
     policy, meta = load_policy(run_dir)
     if policy.uses_field:
         del policy.autoencoder.decoder_fc, policy.autoencoder.decoder_conv
     policy.requires_grad_(False)
-    sampled = policy_mode(meta) == "sampled"
-    noise = torch.Generator().manual_seed(EVAL_NOISE_SEED + seed)
+    act_of = controller(policy, policy_mode(meta), seed)
 
     def act(obs: dict, scene, agent: int):
         with torch.inference_mode():
-            return policy.act(obs, deterministic=not sampled, generator=noise)
+            return act_of(obs)
 
     return act
 

@@ -126,7 +126,15 @@ def sweep_job(cfg: DictConfig):
         raise ConfigError("fluidrl sweep needs a grid file: sweep=<name> (conf/sweep/<name>.yaml)")
     sweep = to_typed(SweepConfig, cfg.sweep, "sweep")
     sweep.validate()
-    return (sweep, *train_job(_without_sweep(cfg)))
+    job = train_job(_without_sweep(cfg))
+    train = job[0]
+    test = (train.test_seed, train.test_seed + train.test_episodes)
+    for key, start, n in (("sweep.eval_seed", sweep.eval_seed, sweep.eval_episodes),
+                          ("sweep.fresh_seed", sweep.fresh_seed, sweep.fresh_episodes)):
+        if train.test_episodes and start < test[1] and test[0] < start + n:
+            raise ConfigError(f"{key}: its {n} episodes from {start} overlap the jobs' test episodes "
+                              f"[{test[0]}, {test[1]}) (test_seed, test_episodes), which no choice may see")
+    return (sweep, *job)
 
 
 def check_sweep(cfg: DictConfig, directory: Path, key: str = "hydra.sweep.dir"):
@@ -240,8 +248,11 @@ def run_sweep_summary(sweep_dir: str | Path, cfg_sweep: Any = None) -> dict:
         if "sweep" in saved:
             sweep = to_typed(SweepConfig, saved.sweep, "sweep")
     summary = select(candidates, sweep, on_progress=print)
-    summary["eval"] = (f"{sweep.eval_episodes} episodes from seed {sweep.eval_seed}, the mean action; fresh: "
-                       f"{sweep.fresh_episodes} from seed {sweep.fresh_seed}")
+    summary["eval"] = (f"{sweep.eval_episodes} episodes from seed {sweep.eval_seed}, each job's best.pt in its mode; "
+                       f"fresh: {sweep.fresh_episodes} from seed {sweep.fresh_seed}")
+    if summary["best"] is not None:
+        chosen = read_result(sweep_dir / summary["best"]["job"])
+        summary["best_test"] = {k[5:]: v for k, v in chosen.metrics.items() if k.startswith("test/")}
     summary["sweep_dir"] = str(sweep_dir)
     files = write_summary(sweep_dir, summary, jobs, f"sweep {sweep_dir.name}: {len(candidates)} of {len(jobs)} jobs finished")
     print((sweep_dir / "summary.md").read_text())

@@ -62,6 +62,16 @@ def episode_seeds(seed: int, iteration: int, n: int) -> list[int]:
     return [TRAIN_SEED_OFFSET + int(s >> 1) for s in state]
 
 
+def controller(policy: Policy, mode: str, seed: int) -> Callable[[dict], np.ndarray]:
+    """``act(obs) -> (B, A)`` of a policy acting in ``mode`` on episodes from ``seed``: the sampled
+    policy, its noise stream seeded from the episodes' first seed (every evaluation of the same
+    episodes draws the same noise: training's, ``fluidrl play``'s, a sweep's), or the mean action."""
+    if mode == "sampled":
+        noise = torch.Generator().manual_seed(EVAL_NOISE_SEED + seed)
+        return lambda o: policy.act(o, deterministic=False, generator=noise)
+    return lambda o: policy.act(o, deterministic=True)
+
+
 def policy_meta(policy_cfg: PolicyConfig, obs_shapes: dict, extra: dict) -> dict:
     return {"policy": asdict(policy_cfg), "obs_shapes": {k: list(v) for k, v in obs_shapes.items()}, **extra}
 
@@ -215,7 +225,7 @@ class Trainer:
             source = {"file": "policy.pt", "iteration": self.iteration, "mode": "sampled"}
         policy.eval()
         t0 = time.perf_counter()
-        summary = self.evaluate(self._controller(policy, source["mode"], self.train.test_seed), source["iteration"],
+        summary = self.evaluate(controller(policy, source["mode"], self.train.test_seed), source["iteration"],
                                 source["mode"], "test")
         row = self.history[-1]
         for k, (mean, lo, hi) in summary.items():
@@ -227,15 +237,6 @@ class Trainer:
         self.write_logs(row)
         return self.test_result
 
-    @staticmethod
-    def _controller(policy: Policy, mode: str, seed: int) -> Callable[[dict], np.ndarray]:
-        """``act(obs)`` of an evaluated controller: the sampled policy, its noise stream seeded from
-        the episodes' first seed (so ``fluidrl play`` of the same episodes draws the same noise), or
-        the mean action."""
-        if mode == "sampled":
-            noise = torch.Generator().manual_seed(EVAL_NOISE_SEED + seed)
-            return lambda o: policy.act(o, deterministic=False, generator=noise)
-        return lambda o: policy.act(o, deterministic=True)
 
     def iterate(self) -> dict[str, float]:
         algo, policy = self.algo, self.policy
@@ -373,7 +374,7 @@ class Trainer:
         the task metric (the rule ``fluidrl play controller=<run>`` follows: it plays ``best.pt`` in
         the mode it was evaluated in)."""
         for mode, group in EVAL_MODES.items():
-            act = self._controller(self.policy, mode, self.train.eval_seed)
+            act = controller(self.policy, mode, self.train.eval_seed)
             summary = self.evaluate(act, self.iteration, mode, "validation")
             for k, (mean, lo, hi) in summary.items():
                 row[f"{group}/{k}"], row[f"{group}/{k}_low"], row[f"{group}/{k}_high"] = mean, lo, hi

@@ -22,9 +22,10 @@ class SweepConfig:
     top: int = 3
     """Settings whose best controller is evaluated again on fresh episodes."""
     fresh_episodes: int = 20
-    fresh_seed: int = 1000000
+    fresh_seed: int = 500000
     """Fresh episodes start from this seed: disjoint from the ranking's while
-    fresh_seed >= eval_seed + eval_episodes."""
+    fresh_seed >= eval_seed + eval_episodes, and from the jobs' test episodes (``test_seed``,
+    10^6 by default), which the selected job's score is reported on."""
 
     def validate(self) -> None:
         _check(self.name == "" or ("/" not in self.name and self.name not in (".", "..")), "sweep.name",

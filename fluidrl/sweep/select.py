@@ -3,13 +3,15 @@ weights, then keep the controller that does best on one common rescaled reward.
 
 1. Every finished controller is evaluated on the scene's common reward (balance: Eq. 5 with
    Table 2's weights, the scene's reward file) and its task metric, on the same seeded episodes
-   (the mean action, as in training's evaluations).
+   (each job's ``best.pt`` in the mode it was chosen in, as ``fluidrl play`` plays it).
 2. The settings (the swept values but the seed) are ranked by the mean over seeds of their
    controllers' mean return; the spread is the standard deviation over seeds.
 3. The best controller of each of the ``top`` best settings is evaluated again on fresh episodes
    (the ranking's episodes chose it, so their means are biased upwards); the best is the one
    with the highest fresh mean, and it is *distinguishable* from the runner-up when their 95 %
    intervals do not overlap.
+4. The fresh episodes chose it in turn: what it scores on episodes that chose nothing is its
+   job's own test (the trainer's ``test_seed`` episodes, disjoint from both sets).
 """
 
 from __future__ import annotations
@@ -50,20 +52,21 @@ Evaluate = Callable[[Candidate, int, int], Evaluation]
 
 
 def evaluate_controller(c: Candidate, episodes: int, seed: int) -> Evaluation:
-    """The trained policy of ``c.run_dir`` (mean action) on seeded episodes of its scene, scored
-    by ``c.reward``."""
+    """The trained controller of ``c.run_dir`` (its ``best.pt``, acting in the mode it was chosen
+    in, as ``fluidrl play`` plays it) on seeded episodes of its scene, scored by ``c.reward``."""
     import torch
 
-    from fluidrl.rl.trainer import load_policy
+    from fluidrl.rl.trainer import controller, load_policy, policy_mode
     from fluidrl.scenes import build_scene
     from fluidrl.scenes.evaluate import evaluate
 
-    policy, _ = load_policy(c.run_dir)
+    policy, meta = load_policy(c.run_dir)
     policy.requires_grad_(False)
+    act_of = controller(policy, policy_mode(meta), seed)
 
     def act(obs: dict, scene, agent: int):
         with torch.inference_mode():
-            return policy.act(obs, deterministic=True)
+            return act_of(obs)
 
     return evaluate(build_scene(c.scene, c.reward, c.solver, batch=episodes), [act], seed=seed)
 

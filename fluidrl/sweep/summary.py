@@ -87,6 +87,10 @@ def _markdown(summary: dict, jobs: list[dict], title: str) -> str:
         lines.append(f"| {f['job']} | {f['setting']} | {_fmt(r[0])} [{_fmt(r[1])}, {_fmt(r[2])}] | "
                      f"{_fmt(m[0])} [{_fmt(m[1])}, {_fmt(m[2])}] |")
     lines += ["", f"**Selected:** {summary['verdict']}", ""]
+    if summary.get("best_test"):
+        t = summary["best_test"]
+        lines += ["**Its test** (its job's own test episodes: chosen on neither the ranking's nor the fresh "
+                  "episodes): " + ", ".join(f"{k} {_fmt(v[0])} [{_fmt(v[1])}, {_fmt(v[2])}]" for k, v in t.items()), ""]
     bad = [j for j in jobs if j["status"] != "finished"]
     if bad:
         lines += ["Jobs that did not finish:", "", "| job | setting | seed | status | error |", "|---|---|---:|---|---|"]
