@@ -31,6 +31,29 @@ class ThreadPolicy:
     torch_threads: int = 0
 
 
+def cpu_model() -> str:
+    """The CPU's model name (``/proc/cpuinfo``; elsewhere what ``platform`` knows)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    import platform
+
+    return platform.processor() or platform.machine()
+
+
+def machine() -> dict:
+    """What a measurement ran on and when: CPU model, cores, platform, the UTC date."""
+    import datetime
+    import platform
+
+    return {"cpu_model": cpu_model(), "cpu_count": os.cpu_count(), "cores": cores(), "platform": platform.platform(),
+            "date": datetime.datetime.now(datetime.timezone.utc).date().isoformat()}
+
+
 def cores() -> int:
     """CPU cores this process may run on."""
     try:

@@ -209,7 +209,11 @@ def test_learn_summary_reads_last_and_best_evaluations(tmp_path):
         w = csv.DictWriter(f, fieldnames=keys, restval="")
         w.writeheader()
         w.writerows(rows)
+    test = {"file": "best.pt", "iteration": 2, "mode": "mean", "episodes": 20, "seed": 1000000,
+            "metrics": {"distance": [0.25, 0.2, 0.3]}}
+    (tmp_path / "train.json").write_text(json.dumps({"test": test}))
     s = _summary(tmp_path, "distance", lower_is_better=True)
+    assert s["test"] == test   # the kept controller on the test episodes, as the trainer scored it
     assert s["iterations"] == 3 and s["samples"] == 30 and s["wall_s"] == pytest.approx(4.0)
     assert s["sampled_last"]["iteration"] == 3 and s["sampled_best"]["distance"] == pytest.approx(0.3)
     assert s["mean_last"]["distance"] == pytest.approx(0.5) and s["mean_best"]["iteration"] == 2

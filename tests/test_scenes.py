@@ -78,6 +78,22 @@ def test_jet_on_a_whole_periodic_side_wraps_at_the_seam() -> None:
     assert back[0, 0, 0] == pytest.approx(5.0 + 0.01 - 2.0 * dt, abs=1e-12) and back[0, 0, 1] == -2.0
 
 
+def test_a_cross_targets_both_spins_by_the_parity_of_its_episode_seed() -> None:
+    """Table 2's +-1 rad/s in one task: + from an even seed, - from an odd one; the task features
+    and the spin term carry each member's own target, and each sign's episodes are scored apart."""
+    sc = make_scene("balance_smoke_cross", FAST + ["scene.steps=4"], batch=3)
+    sc.reset(np.arange(3), [10, 7, 4])
+    np.testing.assert_array_equal(sc.target_spin, [1.0, -1.0, 1.0])
+    np.testing.assert_array_equal(sc.observe(0)["features"][:, -1], [1.0, -1.0, 1.0])
+    for _ in range(4):
+        sc.step(np.tile([0.0, 0.0, -1.0], (3, 1, 1)))
+    spin = sc.sim.body_state[:, 5]
+    np.testing.assert_allclose(sc.last_terms["spin"][:, 0], 5.0 * np.exp(-(spin - [1.0, -1.0, 1.0]) ** 2))
+    m = [sc.episode_metrics(b) for b in range(3)]
+    assert "spin_error_plus" in m[0] and "spin_error_minus" in m[1] and "spin_error_minus" not in m[0]
+    assert m[1]["spin_error_minus"] == m[1]["spin_error"] and m[1]["distance_minus"] == m[1]["distance"]
+
+
 # ------------------------------------------------------------------------------------------------
 # Eq. 5 on constructed states
 # ------------------------------------------------------------------------------------------------
@@ -196,7 +212,7 @@ def test_observation_holds_rigid_jet_and_task_features() -> None:
     st = env.scene.sim.body_state[0]
     np.testing.assert_allclose(f[:7], [st[0], st[1], st[3], st[4], st[5], np.cos(st[2]), np.sin(st[2])], rtol=1e-6)
     np.testing.assert_allclose(f[7:11], env.scene.jet_state[0, 0], rtol=1e-6)
-    np.testing.assert_allclose(f[11:], [2.5, 1.5, 1.0])    # c* and theta_dot*
+    np.testing.assert_allclose(f[11:], [2.5, 1.5, -1.0])   # c* and theta_dot* (an odd seed: -1)
     assert obs["field"].shape == (2, 96, 160)
 
 

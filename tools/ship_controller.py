@@ -14,7 +14,6 @@ A run without a test score (trained before the trainer had one) is refused: scor
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
 import shutil
 from pathlib import Path
@@ -22,15 +21,6 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "fluidrl" / "controllers"
 TABLE_START, TABLE_END = "<!-- controllers-table -->", "<!-- /controllers-table -->"
-
-
-def cpu_model() -> str:
-    for line in Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    import platform
-
-    return platform.processor() or platform.machine()
 
 
 def record(run: Path, name: str, command: str, metrics: str, note: str) -> dict:
@@ -54,8 +44,9 @@ def record(run: Path, name: str, command: str, metrics: str, note: str) -> dict:
                  "protocol": f"{test['episodes']} episodes from seed {test['seed']} (never used for a choice), "
                              f"{test['mode']} actions; mean and 95 % interval (Student's t; Wilson for 0/1 metrics)"},
         "trained": {"seed": summary["seed"], "iterations": summary["iterations"], "samples": summary["samples"],
-                    "wall_s": summary["wall_s"], "threads": summary["threads"], "cpu": cpu_model(),
-                    "date": datetime.date.today().isoformat(), "note": note},
+                    "wall_s": summary["wall_s"], "threads": summary["threads"],
+                    "cpu": summary.get("machine", {}).get("cpu_model", "not recorded"),
+                    "date": summary.get("machine", {}).get("date", "not recorded"), "note": note},
         "policy": summary["policy"], "algo": summary["algo"], "reward": summary["reward"],
         "eval_reward": summary["eval_reward"], "metrics": metrics,
     }

@@ -8,6 +8,8 @@ defaults:
 
 scene:
   name: balance_liquid_cross
+  both_spins: true            # Table 2's two target spins, +-1 rad/s, in one task: + from an even episode seed, - from an
+                              # odd one (one controller for both; the task features carry the episode's theta_dot*)
   fluid: liquid
   body:                       # not in the paper (it gives no cross geometry): a shorter, wider cross than
     arm_length: 0.3           # conf/body/cross.yaml (0.4 x 0.16 m) for the liquid only; the liquid jet lifts the

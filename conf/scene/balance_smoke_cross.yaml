@@ -7,6 +7,8 @@ defaults:
 
 scene:
   name: balance_smoke_cross
+  both_spins: true            # Table 2's two target spins, +-1 rad/s, in one task: + from an even episode seed, - from an
+                              # odd one (one controller for both; the task features carry the episode's theta_dot*)
   fluid: smoke
   jet_defaults:               # the rest of the jet is conf/scene_base/balance.yaml's
     speed: 14.0               # m/s; not in the paper: the smoke jet decays faster with height than the liquid one

@@ -11,7 +11,8 @@ defaults:
 scene:
   kind: balance
   target: [2.5, 1.5]          # c*, m (Table 2)
-  target_spin: 1.0            # theta_dot*, rad/s (Table 2: +-1); the cross only; -1 for the other variant
+  target_spin: 1.0            # theta_dot*, rad/s (Table 2: +-1); the cross only
+  both_spins: false           # the cross only: + target_spin from an even episode seed, - from an odd one
   steps: 500                  # N (Table 2)
   success_distance: 0.3       # m: an episode succeeds when its mean |c - c*| over the last half is below this (our metric)
   jet_defaults:               # the jet's values; a variant changes one with jet_defaults: {key: value}

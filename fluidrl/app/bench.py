@@ -69,10 +69,15 @@ def learn_recipe(bench: BenchConfig, seed: int):
 
 
 def learn_runner(bench: BenchConfig):
-    """``(train_seed, metric, lower_is_better)`` of the ``learn`` case: ``train_seed(seed, run_dir)``
-    runs (or resumes, or reads back) one ``fluidrl train`` of the recipe in ``run_dir``."""
+    """``(train_seed, metric, lower_is_better, score)`` of the ``learn`` case: ``train_seed(seed,
+    run_dir)`` runs (or resumes, or reads back) one ``fluidrl train`` of the recipe in ``run_dir``;
+    ``score(name)`` plays a named controller on the recipe's test episodes (scene, grid and common
+    reward of the training's evaluations)."""
+    from fluidrl.app.play import make_controller
     from fluidrl.app.scene import scene_common_reward
     from fluidrl.app.train import LOWER_IS_BETTER, TASK_METRIC, run
+    from fluidrl.scenes import build_scene
+    from fluidrl.scenes.evaluate import evaluate
 
     def train_seed(seed: int, run_dir: Path) -> Path:
         train, algo, policy, scene, reward, solver = learn_recipe(bench, seed)
@@ -85,9 +90,17 @@ def learn_runner(bench: BenchConfig):
             output_dir=run_dir, eval_reward=scene_common_reward(scene.name) or reward)
         return run_dir
 
+    def score(name: str) -> dict:
+        train, _, _, scene, reward, solver = learn_recipe(bench, bench.learn_seeds[0])
+        if not train.test_episodes:
+            return {}
+        sc = build_scene(scene, scene_common_reward(scene.name) or reward, solver, batch=train.test_episodes)
+        players = [make_controller(name, sc, train.test_seed)] * sc.n_agents
+        return {k: list(v) for k, v in evaluate(sc, players, seed=train.test_seed).summary.items()}
+
     scene = learn_recipe(bench, bench.learn_seeds[0])[3]
     metric = TASK_METRIC.get(scene.kind, "return")
-    return train_seed, metric, metric in LOWER_IS_BETTER
+    return train_seed, metric, metric in LOWER_IS_BETTER, score
 
 
 def bench_trainings(bench: BenchConfig) -> dict:

@@ -36,7 +36,7 @@ from fluidrl.app.scene import SHALLOW_KIND, announce_compilation, scene_common_r
 from fluidrl.atomic import write_json_atomic
 from fluidrl.log.files import Interrupted
 from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
-from fluidrl.runtime import ThreadPolicy, set_threads
+from fluidrl.runtime import ThreadPolicy, machine, set_threads
 from fluidrl.scenes import TWO_PLAYER_KINDS
 from fluidrl.scenes.env import ACTION_SPACE
 from fluidrl.solver.config import ConfigError
@@ -257,6 +257,7 @@ def _summary(trainer, train: TrainConfig, scene, out: Path, configs: dict) -> di
         "eval_mean": {k[10:]: v for k, v in last_eval.items() if k.startswith("eval_mean/")},
         "best": trainer.best,
         "test": trainer.test_result,
+        "machine": machine(),
         "run_dir": str(out),
     }
 

@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-import os
-import platform
 import statistics
 import time
 from pathlib import Path
@@ -22,6 +20,7 @@ import numpy as np
 from fluidrl.atomic import atomic_path, write_json_atomic
 from fluidrl.bench import cases
 from fluidrl.bench.config import BenchConfig
+from fluidrl.runtime import machine
 from fluidrl.solver import BatchSolver, FlowSpec, SolverConfig
 
 
@@ -85,14 +84,14 @@ def run(bench: BenchConfig, solver: SolverConfig, output_dir: Path, scenes: dict
             has its own solver preset; ``solver`` is the validation cases').
         trainings: for the ``train`` case, network name -> typed training configs
             (``fluidrl.bench.train_bench.case_train``).
-        learn: for the ``learn`` case, ``(train_seed, metric, lower_is_better)``
+        learn: for the ``learn`` case, ``(train_seed, metric, lower_is_better, score)``
             (``fluidrl.bench.learn_bench.case_learn``).
     """
     output_dir = Path(output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     full = bench.mode == "full"
-    results: dict = {"mode": bench.mode, "machine": {"cpu_count": os.cpu_count(), "numba_threads": numba.get_num_threads(),
-                                                     "threading_layer": None, "platform": platform.platform()},
+    results: dict = {"mode": bench.mode, "machine": {**machine(), "numba_threads": numba.get_num_threads(),
+                                                     "threading_layer": None},
                      "solver": dataclasses.asdict(solver), "cases": {}}
     t_start = time.perf_counter()
     for case in bench.cases:

@@ -28,6 +28,10 @@ class BalanceConfig(SceneConfig):
     """c*, m (paper Table 2: (2.5, 1.5))."""
     target_spin: float = 1.0
     """theta_dot*, rad/s (paper Table 2: +-1); the cross only."""
+    both_spins: bool = False
+    """The cross only: each episode targets +target_spin or -target_spin (Table 2's +-1), + from
+    an even seed and - from an odd one (a continued generator draws it), so that one controller
+    learns both and 20 evaluation episodes hold 10 of each; the task features carry the episode's."""
     success_distance: float = 0.3
     """An episode succeeds when its mean distance to c* over the last half is below this, m."""
 
@@ -48,26 +52,33 @@ class BalanceScene(Scene):
         self._dist_sum = np.zeros(batch)
         self._spin_sum = np.zeros(batch)
         self._count = np.zeros(batch)
+        self.target_spin = np.full(batch, config.target_spin)
+        """(B,) each member's theta_dot*, rad/s."""
         self._scripted = None  # the scripted controller (built on first use)
 
     def reset_task(self, idx: np.ndarray) -> None:
         self._dist_sum[idx] = 0.0
         self._spin_sum[idx] = 0.0
         self._count[idx] = 0.0
+        if self.config.both_spins:
+            for b in idx:
+                seed = self.episode_seeds[b]
+                odd = seed % 2 if seed >= 0 else self.rngs[b].integers(2)
+                self.target_spin[b] = -self.config.target_spin if odd else self.config.target_spin
 
     def task_features(self, agent: int) -> np.ndarray:
         t = np.broadcast_to(self.target, (self.batch, 2))
         if not self.spins:
             return t
-        return np.concatenate([t, np.full((self.batch, 1), self.config.target_spin)], axis=1)
+        return np.concatenate([t, self.target_spin[:, None]], axis=1)
 
     def task_step(self, events):
         st = self.sim.body_state
         terms = balance_terms(self.reward_weights, st[:, 0:2], st[:, 3:5], self.jet_on[:, 0], self.target,
-                              st[:, 5] if self.spins else None, self.config.target_spin)
+                              st[:, 5] if self.spins else None, self.target_spin)
         late = self.step_index > self.config.steps // 2
         self._dist_sum += late * np.hypot(*(st[:, 0:2] - self.target).T)
-        self._spin_sum += late * np.abs(st[:, 5] - self.config.target_spin)
+        self._spin_sum += late * np.abs(st[:, 5] - self.target_spin)
         self._count += late
         return terms, np.zeros(self.batch, dtype=bool)
 
@@ -84,7 +95,7 @@ class BalanceScene(Scene):
             gains = GAINS[f"{self.config.fluid}_{'ball' if self.config.body.shape == 'ball' else 'cross'}"]
             self._scripted = BalanceController(gains, self.batch, self.dt)
         return self._scripted(self.sim.body_state, self.jet_state, self.target,
-                              self.config.target_spin if self.spins else None, self.step_index)[:, 0, :]
+                              self.target_spin if self.spins else None, self.step_index)[:, 0, :]
 
     def episode_metrics(self, b: int) -> dict[str, float]:
         m = super().episode_metrics(b)
@@ -93,4 +104,7 @@ class BalanceScene(Scene):
         m["success"] = float(m["distance"] < self.config.success_distance)
         if self.spins:
             m["spin_error"] = float(self._spin_sum[b] / n)
+            if self.config.both_spins:   # each target spin's episodes apart (their own means and intervals)
+                m["spin_error_plus" if self.target_spin[b] > 0 else "spin_error_minus"] = m["spin_error"]
+                m["distance_plus" if self.target_spin[b] > 0 else "distance_minus"] = m["distance"]
         return m

@@ -148,6 +148,8 @@ class Scene:
         # Tagged seeds: a member that is never given a seed cannot replay an evaluation episode,
         # which starts from default_rng(<int>) (``fluidrl.scenes.evaluate``).
         self.rngs = [np.random.default_rng([UNSEEDED_TAG, k]) for k in range(batch)]
+        self.episode_seeds = np.full(batch, -1, dtype=np.int64)
+        """(B,) the seed each member's episode started from (-1: continued its generator)."""
         self._touched = np.zeros_like(self.sim.contact_touched)
         self.targets = self.flow.contact_targets
         self.done = np.zeros(batch, dtype=bool)
@@ -228,6 +230,7 @@ class Scene:
         for n, b in enumerate(idx):
             if seeds[n] is not None:
                 self.rngs[b] = np.random.default_rng(seeds[n])
+            self.episode_seeds[b] = -1 if seeds[n] is None else seeds[n]
             rng = self.rngs[b]
             x0, x1, y0, y1 = c.init_box
             body[n, 0], body[n, 1] = rng.uniform(x0, x1), rng.uniform(y0, y1)

@@ -101,13 +101,14 @@ REWARDS = {"balance": BalanceReward, "winwin": WinWinReward, "zerosum": ZeroSumR
 
 
 def balance_terms(w: BalanceReward, centre: np.ndarray, velocity: np.ndarray, jet_on: np.ndarray, target: np.ndarray,
-                  spin: np.ndarray | None = None, target_spin: float = 0.0) -> dict[str, np.ndarray]:
+                  spin: np.ndarray | None = None, target_spin: float | np.ndarray = 0.0) -> dict[str, np.ndarray]:
     """Eq. 5, w_c exp(-|c - c*|^2 / l^2) + w_v exp(-|v|^2) + w_e (1 - delta_jet) (l = 1 m as the
     paper writes it), and for the cross w_theta_dot exp(-|theta_dot - theta_dot*|^2).
 
     Args:
         centre: (B, 2) body centre c, m. velocity: (B, 2) v, m/s. jet_on: (B,) delta_jet in {0, 1}.
         target: (2,) c*, m. spin: (B,) theta_dot in rad/s, or None for a ball (no spin term).
+        target_spin: theta_dot*, rad/s: one for all, or (B,) one per member.
     """
     terms = {"position": w.w_c * np.exp(-((centre - target) ** 2).sum(axis=1) / w.length**2),
              "velocity": w.w_v * np.exp(-(velocity**2).sum(axis=1)),

@@ -115,7 +115,7 @@ def balance_action(body_state, jet_state, target, target_spin, gains: BalanceGai
     tilt_d = np.clip(g.k_tilt_x * ex + g.k_tilt_v * vx, -g.tilt_lim, g.tilt_lim)
     hit = tx + g.k_follow * ex + np.clip(g.aim_offset_x * ex + g.aim_offset_v * vx + aim_x, -g.offset_lim, g.offset_lim)
     if target_spin is not None and g.k_spin != 0.0:
-        hit = hit + np.clip(g.k_spin * (float(target_spin) - om), -g.spin_lim, g.spin_lim)
+        hit = hit + np.clip(g.k_spin * (np.asarray(target_spin, dtype=np.float64) - om), -g.spin_lim, g.spin_lim)
     # the axis from (x_jet, 0) with tilt beta (towards -x) passes x = x_jet - h tan(beta) at height h
     xj_d = np.clip(hit + g.aim_height * np.maximum(yp, 0.0) * np.tan(tilt_d), 0.0, 5.0)
     xj, vj, bj, wj = (jet_state[:, 0, k] for k in range(4))

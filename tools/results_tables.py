@@ -1,0 +1,136 @@
+"""The docs' tables of learned controllers, generated from the committed results.
+
+Each study is a ``fluidrl bench bench.cases=[learn]`` run whose ``bench.json`` is committed under
+``docs/results/``: per training seed the kept controller's score on the test episodes (episodes
+no choice saw), the validation evaluations, the budget and the compute time, and the scripted and
+random controllers on the same test episodes and grid. ``STUDIES`` names the study behind each
+scene's row.
+
+``python tools/results_tables.py`` rewrites every table between its markers
+(``<!-- table:<name> -->`` ... ``<!-- /table:<name> -->``) in the files of ``TABLES``;
+``--check`` exits 1 naming each table that differs from its data (``tests/test_docs_tables.py``
+runs it), so a doc cannot quote a figure its data does not hold.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PAPER_TABLE_1 = {"balance_liquid_ball": "2.5 h", "balance_smoke_ball": "6.5 h", "balance_liquid_cross": "3 h",
+                 "balance_smoke_cross": "11.5 h", "ballgame_winwin": "12 h", "ballgame_zerosum": "3 h",
+                 "music": "16 h", "shallow_water": "20 h"}
+"""The paper's Table 1: training time until convergence, on 32 cores and a GPU."""
+
+STUDIES = {"balance_smoke_ball": "docs/results/learn_balance/recipe/bench.json"}
+"""scene -> the learn study whose seeds are the scene's row."""
+
+SCENE_ORDER = ("balance_smoke_ball", "balance_smoke_cross", "balance_liquid_ball", "balance_liquid_cross",
+               "ballgame_winwin", "ballgame_zerosum", "music", "shallow_water")
+
+
+def _cell(v: list[float], digits: int = 3) -> str:
+    return f"{v[0]:.{digits}g} [{v[1]:.{digits}g}, {v[2]:.{digits}g}]"
+
+
+def _study(path: str) -> tuple[dict, dict]:
+    data = json.loads((ROOT / path).read_text())
+    return data["cases"]["learn"], data["machine"]
+
+
+def learned_table() -> str:
+    """README's table: one row per scene with a study; the learned seeds' test scores beside the
+    scripted and random controllers' on the same episodes, the compute per seed and Table 1's."""
+    rows = ["| scene | task metric | learned, each training seed (test episodes) | scripted | random | "
+            "compute a seed, 2 cores | paper (Table 1) |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for scene in SCENE_ORDER:
+        if scene not in STUDIES:
+            continue
+        learn, machine = _study(STUDIES[scene])
+        m = learn["metric"]
+        seeds = learn["seeds"]
+        learned = "<br>".join(
+            f"seed {s}: {_cell(r['test']['metrics'][m])}" + (f", {r['test']['metrics']['success'][0] * 20:.0f}/20"
+                                                               if "success" in r["test"]["metrics"] else "")
+            for s, r in seeds.items() if "test" in r)
+        base = learn.get("baselines", {})
+
+        def baseline(name: str) -> str:
+            if name not in base:
+                return ""
+            b = base[name]
+            return _cell(b[m]) + (f", {b['success'][0] * 20:.0f}/20" if "success" in b else "")
+
+        minutes = sorted(r["wall_s"] / 60 for r in seeds.values())
+        rows.append(f"| `{scene}` | {m} | {learned} | {baseline('scripted')} | {baseline('random')} | "
+                    f"{minutes[0]:.1f}-{minutes[-1]:.1f} min ({machine.get('cpu_model', '?')}, "
+                    f"{machine.get('date', '?')}) | {PAPER_TABLE_1.get(scene, '')} |")
+    return "\n".join(rows)
+
+
+def seeds_table(scene: str) -> str:
+    """One study's seeds: validation (the best evaluation, which chose best.pt) and test, budget and time."""
+    learn, machine = _study(STUDIES[scene])
+    m = learn["metric"]
+    rows = [f"| seed | iterations | samples | compute (min) | chosen: mode @ iteration | validation {m} (chose it) | "
+            f"test {m} | test success |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for s, r in learn["seeds"].items():
+        t = r.get("test")
+        if not t:
+            continue
+        best = r.get(f"{'sampled' if t['mode'] == 'sampled' else 'mean'}_best", {})
+        val = f"{best[m]:.3g} [{best['low']:.3g}, {best['high']:.3g}]" if best else ""
+        succ = t["metrics"].get("success")
+        rows.append(f"| {s} | {r['iterations']} | {r['samples']:,} | {r['wall_s'] / 60:.1f} | {t['mode']} @ {t['iteration']} "
+                    f"| {val} | {_cell(t['metrics'][m])} | {f'{succ[0] * 20:.0f}/20' if succ else ''} |")
+    for name, b in learn.get("baselines", {}).items():
+        succ = b.get("success")
+        rows.append(f"| {name} | | | | | | {_cell(b[m])} | {f'{succ[0] * 20:.0f}/20' if succ else ''} |")
+    rows.append(f"\n{machine.get('cpu_model', '?')}, {machine.get('cores', '?')} cores, {machine.get('date', '?')}; "
+                f"overrides: {' '.join(learn['overrides']) or 'none'}.")
+    return "\n".join(rows)
+
+
+TABLES = {"README.md": {"learned": learned_table},
+          "docs/training.md": {"balance_smoke_ball_seeds": lambda: seeds_table("balance_smoke_ball")}}
+"""file -> table name -> its generator."""
+
+
+def render(text: str, tables: dict) -> tuple[str, list[str]]:
+    """``text`` with each marked table regenerated, and the names of those that changed."""
+    changed = []
+    for name, make in tables.items():
+        pattern = re.compile(rf"(<!-- table:{name} -->\n)(.*?)(\n<!-- /table:{name} -->)", re.DOTALL)
+        match = pattern.search(text)
+        if match is None:
+            raise SystemExit(f"no <!-- table:{name} --> ... <!-- /table:{name} --> markers")
+        new = make()
+        if match.group(2) != new:
+            changed.append(name)
+            text = text[:match.start(2)] + new + text[match.end(2):]
+    return text, changed
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--check", action="store_true", help="exit 1 if a table differs from its data; write nothing")
+    args = p.parse_args(argv)
+    stale = []
+    for file, tables in TABLES.items():
+        path = ROOT / file
+        text, changed = render(path.read_text(), tables)
+        stale += [f"{file}: {name}" for name in changed]
+        if changed and not args.check:
+            path.write_text(text)
+    if stale:
+        print(("differs from its data: " if args.check else "rewrote: ") + ", ".join(stale))
+    return 1 if stale and args.check else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
