@@ -8,7 +8,7 @@ Each command is a Hydra job with its own primary config in ``conf/`` (``fluidrl 
    ``fluidrl.app``. Any problem (bad override syntax, unknown key, wrong type, value out of range)
    prints one line, ``fluidrl: <what to change>``, on stderr and exits with status 2 before Hydra
    creates a run directory. So does a run directory that cannot be one (a file, not writable), is
-   in use by a running job, or holds a finished run's results (unless ``overwrite=true``).
+   in use by a running job, or holds any command's results (unless ``overwrite=true``).
 2. **Run.** The same overrides go to a ``@hydra.main`` task function, so Hydra makes the run
    directory (``outputs/<date>/<time>-<command>``, the time to the microsecond; sweeps under
    ``outputs/multirun/``), sets up logging and launches the jobs; the task hands the composed

@@ -14,7 +14,7 @@ from fluidrl.app.runs import Results, check_run_dir, dumps_into, recorded, run_d
 from fluidrl.bench.config import BenchConfig
 from fluidrl.solver.config import ConfigError, SolverConfig, check_stability
 
-RESULTS = Results(("bench.json",))
+RESULTS = Results()
 
 
 def bench_job(cfg: DictConfig) -> tuple[BenchConfig, SolverConfig]:

@@ -54,8 +54,9 @@ class RunConfig:
     """What every command's run directory obeys (top-level keys, ``fluidrl play overwrite=true``)."""
 
     overwrite: bool = False
-    """Run into a directory that holds a finished run's results (play.json, bench.json, a training
-    run's trainer.pt), replacing them; without it such a directory is refused."""
+    """Run into a directory that holds any command's results (``fluidrl.app.runs.RESULT_FILES``:
+    trainer.pt, play.json, bench.json, summary.json, result.json), replacing them; without it such
+    a directory is refused, whichever command made them."""
 
 
 RUN_KEYS = tuple(f.name for f in dataclasses.fields(RunConfig))

@@ -32,7 +32,7 @@ from fluidrl.atomic import atomic_path, write_json_atomic
 from fluidrl.log.files import Interrupted
 from fluidrl.solver.config import ConfigError
 
-RESULTS = Results(("play.json",))
+RESULTS = Results()
 
 
 def play_overrides(overrides: list[str]) -> list[str]:

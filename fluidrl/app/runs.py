@@ -21,14 +21,23 @@ from omegaconf import DictConfig, OmegaConf
 from fluidrl.solver.config import ConfigError, SolverConfig
 
 
+RESULT_FILES = ("trainer.pt", "play.json", "bench.json", "summary.json", "result.json")
+"""The files that mark a directory as holding a command's results, whichever command made them: a
+training run's checkpoint, ``fluidrl play``'s and ``fluidrl bench``'s results, a sweep's summary,
+and the record every run writes when it ends, finished or not (:func:`recorded`)."""
+
+SWEEP_ROOT_FILES = ("summary.json",)
+"""The results a sweep's own directory holds (its jobs' are in its subdirectories)."""
+
+
 @dataclass(frozen=True)
 class Results:
-    """The files that mark a directory as holding a command's results: a run into it is refused
-    unless ``overwrite=true``."""
+    """How a command meets a directory holding results (RESULT_FILES): refused unless
+    ``overwrite=true``, but for the files the command takes in hand itself."""
 
-    files: tuple[str, ...]
-    holds: str = "a finished run's results"
-    """What a directory with those files holds, in the refusal's words."""
+    own: tuple[str, ...] = ()
+    """Results the command takes in hand instead of refusing them (a sweep's job skips, resumes or
+    reruns its own: ``fluidrl.app.sweep.run_sweep_job``)."""
     continue_hint: str = ""
     """How to continue such a run instead of replacing it (``{dir}`` is the directory)."""
 
@@ -49,12 +58,14 @@ def planned_run_dir(cfg: DictConfig, multirun: bool) -> tuple[str, Path]:
 
 
 def check_run_dir(key: str, directory: Path, results: Results, overwrite: bool) -> None:
-    """Refuse a run directory that cannot be one, is in use, or holds a finished run's results.
+    """Refuse a run directory that cannot be one, is in use, or holds a run's results.
 
     Args:
-        key: What set the directory, for the message (``hydra.run.dir``).
+        key: What set the directory, for the message (``hydra.run.dir``; ``hydra.sweep.dir`` for a
+            job of a multirun, whose sweep directory, the parent, is checked too: it may hold a
+            sweep's summary, not a single run's results).
         directory: The run directory (it need not exist yet).
-        results: The command's results files.
+        results: How the command meets results there.
         overwrite: Whether results there may be replaced (``overwrite=true``, or a run that
             continues itself there).
     """
@@ -66,11 +77,21 @@ def check_run_dir(key: str, directory: Path, results: Results, overwrite: bool) 
     if not os.access(parent, os.W_OK | os.X_OK):
         raise ConfigError(f"{key}={directory}: {parent} is not writable")
     check_not_in_use(key, directory)
-    done = [name for name in results.files if (directory / name).exists()]
-    if done and not overwrite:
-        hint = results.continue_hint.format(dir=directory)
-        raise ConfigError(f"{key}={directory} already holds {results.holds} ({', '.join(done)}); give {hint}"
-                          "another directory, or overwrite=true to replace it")
+    if overwrite:
+        return
+    if key == "hydra.sweep.dir":
+        _check_results(key, directory.parent, SWEEP_ROOT_FILES, "")
+    _check_results(key, directory, results.own, results.continue_hint.format(dir=directory))
+
+
+def _check_results(key: str, directory: Path, own: tuple[str, ...], hint: str) -> None:
+    done = [name for name in RESULT_FILES if name not in own and (directory / name).exists()]
+    if done:
+        training = "trainer.pt" in done
+        holds = "a training run" if training else "a run's results"
+        hint = hint if training else ""   # the hint continues a training run
+        raise ConfigError(f"{key}={directory} already holds {holds} ({', '.join(done)}); give {hint}another directory, "
+                          "or overwrite=true to replace it")
 
 
 def check_not_in_use(key: str, directory: Path) -> None:

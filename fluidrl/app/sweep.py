@@ -13,7 +13,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from fluidrl.app.configs import CONFIG_MODULE, override_value, to_typed
+from fluidrl.app.configs import CONFIG_MODULE, override_value, run_config, to_typed
 from fluidrl.app.runs import Results, check_run_dir, job_overrides, recorded
 from fluidrl.app.scene import scene_common_reward
 from fluidrl.app.train import TASK_METRIC, run_train, train_job
@@ -23,8 +23,9 @@ from fluidrl.sweep.config import SweepConfig
 SWEEP_ROOT = "outputs/sweeps"
 """Where a sweep's directory goes (``outputs/sweeps/<sweep.name>``) unless hydra.sweep.dir is given."""
 
-RESULTS = Results(())
-"""A job's directory holding a finished result is skipped, not refused (:func:`run_sweep_job`)."""
+RESULTS = Results(own=("result.json", "trainer.pt"))
+"""A job's directory holding its own result is skipped or run again, one holding its checkpoint
+resumed (:func:`run_sweep_job`); another command's results there are refused."""
 
 SWEEP_KEYS_NOT_IN_NAME = ("solver.threads", "torch_threads", "progress", "hydra.sweep.dir", "hydra/launcher",
                           "hydra.launcher", "sweep.name", "sweep.top", "sweep.eval_episodes", "sweep.eval_seed",
@@ -132,7 +133,7 @@ def sweep_job(cfg: DictConfig):
 def check_sweep(cfg: DictConfig, directory: Path, key: str = "hydra.sweep.dir"):
     """Everything a job of ``fluidrl sweep`` checks before it runs: :func:`sweep_job` and its directory."""
     job = sweep_job(cfg)
-    check_run_dir(key, directory, RESULTS, overwrite=False)
+    check_run_dir(key, directory, RESULTS, run_config(cfg).overwrite)
     return job
 
 

@@ -46,7 +46,7 @@ TASK_METRIC = {"balance": "distance", "music": "hit_share", "winwin": "crossings
 """The metric the progress bar and the curve show, and ``best.pt`` is chosen by, per scene kind."""
 LOWER_IS_BETTER = {"distance"}
 TRAIN_KEYS = tuple(f.name for f in dataclasses.fields(TrainConfig))
-RESULTS = Results(("trainer.pt",), holds="a training run", continue_hint="resume={dir} to continue it, ")
+RESULTS = Results(continue_hint="resume={dir} to continue it, ")
 
 
 def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, reward, solver, output_dir: Path,
