@@ -229,7 +229,11 @@ def _grid(sweeper: Any, overrides: list[str], parser: Any) -> list[list[str]]:
         if ov.is_sweep_override() and not ov.is_discrete_sweep():
             _fail(f"override {ov.input_line}: the basic sweeper takes choice, range and glob sweeps; an interval "
                   "needs an adaptive sweeper (hydra/sweeper=optuna)")
-    return BasicSweeper.split_arguments(parsed, None)[0]
+    jobs = BasicSweeper.split_arguments(parsed, None)[0]
+    if not jobs:   # Hydra would launch nothing, and leave no sweep directory to summarise
+        empty = [ov.input_line for ov in parsed if ov.is_sweep_override() and not list(ov.sweep_string_iterator())]
+        _fail(f"the sweep has no jobs: {', '.join(empty) or 'its grid'} gives no values")
+    return jobs
 
 
 def _check(command: Command, overrides: list[str], multirun: bool,

@@ -159,8 +159,9 @@ def run_sweep_job(cfg: DictConfig, output_dir: str | Path) -> float:
     of stopping the sweep; returns the objective (an adaptive sweeper's value; NaN if none).
 
     A directory holding this job's finished result is skipped; one holding a killed run's
-    checkpoint (no result) resumes it; one holding a failed result runs again, the old result kept
-    as ``result.<n>.json``. A finished result of another job there is refused.
+    checkpoint (no result) resumes it; one holding a failed result, or a ``result.json`` that is no
+    result record (said in one line), runs again, the old file kept as ``result.<n>.json``. A
+    finished result of another job there is refused.
     """
     import os
 
@@ -172,9 +173,13 @@ def run_sweep_job(cfg: DictConfig, output_dir: str | Path) -> float:
         print(f"{out}: finished before, skipped")
         return previous.objective
     job = _without_sweep(cfg)
-    if read_result(out) is not None:
+    if (out / RESULT_FILE).is_file():
+        unreadable = read_result(out) is None
         n = sum(1 for _ in out.glob("result.*.json"))
         os.replace(out / RESULT_FILE, out / f"result.{n}.json")
+        if unreadable:
+            print(f"{out}: its result.json is no result record (kept as result.{n}.json): the job counts as "
+                  "unfinished and runs again")
         job.overwrite = True
     elif (out / "trainer.pt").exists():
         print(f"{out}: a stopped run's checkpoint, resumed")

@@ -61,12 +61,17 @@ def write_result(result: RunResult) -> Path:
 
 
 def read_result(run_dir: str | Path) -> RunResult | None:
-    """The result of a run directory, or None where it has none (a run still going or killed)."""
+    """The result of a run directory, or None where it has none (a run still going or killed) or
+    its ``result.json`` is not a result record of this schema (cut short or edited by hand: the
+    file is written atomically, so a run never leaves one half-written)."""
     path = Path(run_dir) / RESULT_FILE
     if not path.is_file():
         return None
-    data = json.loads(path.read_text())
-    if data.get("schema") != SCHEMA:
+    try:
+        data = json.loads(path.read_text())
+        if not isinstance(data, dict) or data.get("schema") != SCHEMA:
+            return None
+        data["objective"] = math.nan if data.get("objective") is None else float(data["objective"])
+        return RunResult(**data)
+    except (ValueError, TypeError):   # not JSON (JSONDecodeError, UnicodeDecodeError), other fields or values
         return None
-    data["objective"] = math.nan if data.get("objective") is None else float(data["objective"])
-    return RunResult(**data)
