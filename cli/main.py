@@ -171,6 +171,13 @@ def _describe(exc: BaseException) -> str:
     from hydra.errors import MissingConfigException
     from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
 
+    from fluidrl.app.configs import PLUGIN_EXTRAS
+
+    missing = [(name, extra) for name, extra in PLUGIN_EXTRAS.items() if f"'{name}'" in str(exc)]
+    if isinstance(exc, MissingConfigException) and missing:
+        first = str(exc).strip().splitlines()[0].rstrip(".")
+        return f"{first}: the config of a Hydra plugin that is not installed (pip install 'fluidrl[{missing[0][1]}]')"
+
     # Hydra wraps OmegaConf's error (which knows the full key) in a composition error.
     cause = exc.__cause__
     if isinstance(cause, OmegaConfBaseException) and getattr(cause, "full_key", None):

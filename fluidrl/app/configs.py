@@ -252,6 +252,34 @@ def bench_config(cfg_bench: Any) -> BenchConfig:
     return to_typed(BenchConfig, cfg_bench, "bench")
 
 
+PLUGIN_EXTRAS = {"hydra/launcher/ray": "ray", "hydra/launcher/submitit_local": "slurm",
+                 "hydra/launcher/submitit_slurm": "slurm", "hydra/sweeper/optuna": "sweep"}
+"""The configs of Hydra's plugins that conf/ chooses (launchers, a sweeper), and the extra of
+pyproject.toml that installs each: without it, composing one fails for want of its config."""
+
+
+def installed(module: str) -> bool:
+    """Whether an optional dependency can be imported (without importing it)."""
+    import importlib.util
+
+    return importlib.util.find_spec(module) is not None
+
+
+def check_installed(module: str, key: str, what: str, extra: str, instead: str) -> None:
+    """Refuse a choice whose optional dependency is not installed (``fluidrl[<extra>]`` brings it).
+
+    Args:
+        module: The module the choice imports (``ray``).
+        key: The choice, for the message (``ray_workers=2``).
+        what: What the choice does with it (``sample on Ray actors``).
+        extra: The extra of pyproject.toml that installs it.
+        instead: The choice that needs nothing more.
+    """
+    if not installed(module):
+        raise ConfigError(f"{key} needs {module} to {what}, and it is not installed: pip install 'fluidrl[{extra}]', "
+                          f"or {instead}")
+
+
 def check_dump_dir(solver: SolverConfig) -> None:
     """Refuse a blow-up dump directory that could not be written ("." is the run's own)."""
     path = Path(solver.blowup.dump_dir)

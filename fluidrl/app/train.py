@@ -24,12 +24,13 @@ from __future__ import annotations
 import dataclasses
 import gc
 import json
+import math
 from dataclasses import asdict, replace
 from pathlib import Path
 
 from omegaconf import DictConfig
 
-from fluidrl.app.configs import compose, estimate_memory, run_config, to_typed, top_level
+from fluidrl.app.configs import check_installed, compose, estimate_memory, run_config, to_typed, top_level
 from fluidrl.app.play import run_meta
 from fluidrl.app.runs import Results, check_not_in_use, check_run_dir, dumps_into, recorded, run_directory
 from fluidrl.app.scene import SHALLOW_KIND, announce_compilation, scene_common_reward, scene_job
@@ -37,7 +38,7 @@ from fluidrl.atomic import write_json_atomic
 from fluidrl.log.files import Interrupted
 from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
 from fluidrl.runtime import ThreadPolicy, set_threads
-from fluidrl.scenes import TWO_PLAYER_KINDS
+from fluidrl.scenes import TWO_PLAYER_KINDS, scene_classes
 from fluidrl.scenes.env import ACTION_SPACE
 from fluidrl.solver.config import ConfigError
 
@@ -96,9 +97,7 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     elif train.pretrain:
         from fluidrl.log.hdf5 import read_h5
 
-        arrays, _ = read_h5(train.pretrain)
-        if "field" not in arrays or arrays["field"].shape[1:] != trainer.obs_shapes.get("field"):
-            raise ConfigError(f"pretrain: {train.pretrain} holds no field of shape {trainer.obs_shapes.get('field')}")
+        arrays, _ = read_h5(train.pretrain)   # its shape is the grid's (train_job)
         trainer.pretrain_autoencoder(arrays["field"], train.pretrain_steps)
 
     title = (f"{scene.name}: policy encoder={policy.encoder}, T={algo.trajectories}, N={horizon}, seed {train.seed}, "
@@ -279,8 +278,9 @@ def _next_iteration(out: Path) -> int:
 # from a composed config
 # ----------------------------------------------------------------------------------------------
 def train_job(cfg: DictConfig):
-    """Typed (train, algo, policy, scene, reward, solver) configs of ``fluidrl train``; a resumed
-    run's checkpoint is checked against them here, before anything is built."""
+    """Typed (train, algo, policy, scene, reward, solver) configs of ``fluidrl train``; the files
+    the run reads (a resumed run's checkpoint, a ``pretrain`` file's header) and the optional
+    dependencies it needs are checked against them here, before anything is built."""
     scene, reward, solver = scene_job(cfg, ("scene", "reward", "solver", "policy", "algo", *TRAIN_KEYS))
     train = top_level(TrainConfig, cfg)
     train.validate()
@@ -303,19 +303,32 @@ def train_job(cfg: DictConfig):
         raise ConfigError(f"policy.log_std_init: one value or {n_act} ({what}), got {list(policy.log_std_init)}")
     if policy.encoder != "none" and scene.observation != "field":
         raise ConfigError(f"policy.encoder={policy.encoder} needs scene.observation=field (or policy=mlp)")
+    if train.ray_workers:
+        check_installed("ray", f"ray_workers={train.ray_workers}", "sample on Ray actors", "ray",
+                        "ray_workers=0 samples in this process")
+    # the sampled fields' shape: what the policy observes, and what fields.h5 holds
+    field_shape = (scene_classes(scene.kind)[1].field_channels, solver.ny, solver.nx)
+    if train.save_fields and scene.observation != "field":
+        raise ConfigError(f"save_fields=true: scene.observation={scene.observation} samples no fields (set "
+                          "scene.observation=field, or save_fields=false)")
     if train.pretrain:
-        _check_field_file(train.pretrain)
+        if policy.encoder == "none":
+            raise ConfigError(f"pretrain: policy.encoder=none has no autoencoder to pre-train on {train.pretrain} (leave "
+                              "pretrain empty, or give a policy with an encoder: policy=default)")
+        _check_field_file(train.pretrain, field_shape)
     if train.resume:
-        from fluidrl.rl.checkpoint import check_meta, load
+        from fluidrl.rl.checkpoint import check_meta, check_resume_state, load
 
-        meta = load(Path(train.resume) / "trainer.pt", "resume")["meta"]
-        check_meta(meta, {"policy": dataclasses.asdict(policy), **run_meta(scene, solver), "seed": train.seed,
-                          "update_encoder": algo.update_encoder}, "resume")
+        path = Path(train.resume) / "trainer.pt"
+        state = load(path, "resume")
+        check_resume_state(state, path)
+        check_meta(state["meta"], {"policy": dataclasses.asdict(policy), **run_meta(scene, solver), "seed": train.seed,
+                                   "update_encoder": algo.update_encoder}, "resume")
     run_config(cfg)
     horizon = algo.horizon or scene.steps
     samples = horizon * algo.trajectories
-    field = 4 * 2 * solver.nx * solver.ny if scene.observation == "field" else 0
-    # a rollout's sampled fields (float32, 2 x ny x nx each) are held as an array and as a tensor,
+    field = 4 * math.prod(field_shape) if scene.observation == "field" else 0
+    # a rollout's sampled fields (float32, field_shape each) are held as an array and as a tensor,
     # and the autoencoder keeps ae_window - 1 iterations of them besides
     estimate_memory(solver, {"algo.trajectories": algo.trajectories, "eval_episodes": train.eval_episodes,
                              **({"test_episodes": train.test_episodes} if train.test_episodes != train.eval_episodes else {})},
@@ -323,19 +336,24 @@ def train_job(cfg: DictConfig):
     return train, algo, policy, scene, reward, solver
 
 
-def _check_field_file(path: str) -> None:
-    """Refuse a ``pretrain`` file that is not an HDF5 file of fields (``save_fields=true`` writes one)."""
+def _check_field_file(path: str, shape: tuple[int, int, int]) -> None:
+    """Refuse a ``pretrain`` file that is not an HDF5 file of fields (``save_fields=true`` writes
+    one) of ``shape`` each, the policy's field observation (channels, ny, nx); only its header is read."""
     import h5py
 
     if not Path(path).is_file():
         raise ConfigError(f"pretrain: no file {path}")
     try:
         with h5py.File(path, "r") as f:
-            ok = "field" in f and f["field"].ndim == 4
+            got = f["field"].shape if "field" in f and isinstance(f["field"], h5py.Dataset) else None
     except OSError as exc:
         raise ConfigError(f"pretrain: {path} is not an HDF5 file ({exc})") from None
-    if not ok:
-        raise ConfigError(f"pretrain: {path} holds no dataset 'field' of shape (samples, 2, ny, nx)")
+    if got is None or len(got) != 4:
+        raise ConfigError(f"pretrain: {path} holds no dataset 'field' of shape (samples, {shape[0]}, ny, nx)")
+    if tuple(got[1:]) != shape:
+        raise ConfigError(f"pretrain: {path} holds fields of shape {tuple(got[1:])}, this run observes {shape} "
+                          f"(channels, solver.ny={shape[1]}, solver.nx={shape[2]}): pre-train on fields sampled on this "
+                          "grid and scene")
 
 
 def check_train(cfg: DictConfig, directory: Path, key: str = "hydra.run.dir"):

@@ -41,6 +41,19 @@ def load(path: Path, what: str) -> dict:
     return data
 
 
+RESUME_KEYS = ("meta", "iteration", "delta", "policy", "value_opt", "ae_opt", "return_norm", "generator", "history")
+"""What a run resumes from: the entries of ``trainer.pt`` that ``Trainer.restore`` reads
+(``Trainer.state`` writes them and more; tests/test_corpus.py holds the two together)."""
+
+
+def check_resume_state(data: dict, path: Path) -> None:
+    """Refuse a checkpoint that lacks the training state a resumed run continues from (one line)."""
+    missing = [key for key in RESUME_KEYS if key not in data]
+    if missing:
+        raise ConfigError(f"resume: {path} lacks the training state a run resumes from (no {', '.join(missing)}): not "
+                          "a trainer.pt that fluidrl train wrote")
+
+
 def check_meta(saved: dict, expected: dict, what: str) -> None:
     """Refuse a checkpoint whose network or observation differs from the config's (one line)."""
     for key, value in expected.items():

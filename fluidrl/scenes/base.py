@@ -135,6 +135,8 @@ class Scene:
     reward_kind = "balance"
     action_size = 3
     """A player's action: track acceleration, tilt acceleration, on/off."""
+    field_channels = 2
+    """The field observation is (field_channels, ny, nx): the cell-centred velocity (u, v)."""
 
     def __init__(self, config: SceneConfig, reward, solver: SolverConfig, batch: int = 1):
         self.flow = self.check(config, reward, solver)
@@ -312,7 +314,7 @@ class Scene:
         """One player's observation shapes, without the batch axis (see :meth:`observe`)."""
         shapes = {}
         if self.config.observation == "field":
-            shapes["field"] = (2, self.sim.ny, self.sim.nx)
+            shapes["field"] = (self.field_channels, self.sim.ny, self.sim.nx)
         shapes["features"] = (self.feature_size(),)
         return shapes
 

@@ -176,6 +176,8 @@ class ShallowWaterScene:
     n_agents = 1
     agent_names = ("player",)
     reward_kind = "shallow_water"
+    field_channels = 3
+    """The field observation is (field_channels, ny, nx): the depth h and the velocity (u, v)."""
 
     def __init__(self, config: ShallowWaterConfig, reward, solver: SolverConfig, batch: int = 1):
         self.check(config, reward, solver)
@@ -183,7 +185,7 @@ class ShallowWaterScene:
         self.batch = batch
         self.width, self.height, self.dt = solver.width, solver.height, solver.dt
         self.action_size = config.sources
-        numerics = ShallowNumerics(**{**vars(config.numerics), "gravity": solver.gravity})
+        numerics = self.numerics(config, solver)
         self.geometry = build_geometry(config, solver)
         self.sim = ShallowWaterSolver(self.geometry, numerics, batch, name=config.name, dump_dir=solver.blowup.dump_dir)
         self.g = solver.gravity
@@ -220,7 +222,16 @@ class ShallowWaterScene:
             raise ConfigError(f"solver.width x solver.height = {solver.width:g} x {solver.height:g} m cannot hold the "
                               f"hill (scene.hill_width={config.hill_width:g}) and the ball (scene=shallow_water sets "
                               "2.5 x 1.5 m)")
+        # the solver's gravity is the scheme's, named by the key that sets it
+        _check(solver.gravity > 0.0, "solver.gravity", "> 0 m/s^2 for shallow water (the waves' speed is sqrt(g h))",
+               solver.gravity)
+        ShallowWaterSolver.check(cls.numerics(config, solver), solver.nx)
         return None
+
+    @staticmethod
+    def numerics(config: ShallowWaterConfig, solver: SolverConfig) -> ShallowNumerics:
+        """The scheme's numerics: the scene's, with the solver section's g."""
+        return ShallowNumerics(**{**vars(config.numerics), "gravity": solver.gravity})
 
     # ------------------------------------------------------------------------------------------
     # episodes
@@ -312,7 +323,7 @@ class ShallowWaterScene:
     def observation_shapes(self) -> dict[str, tuple[int, ...]]:
         shapes = {}
         if self.config.observation == "field":
-            shapes["field"] = (3, self.sim.ny, self.sim.nx)
+            shapes["field"] = (self.field_channels, self.sim.ny, self.sim.nx)
         shapes["features"] = (self.feature_size(),)
         return shapes
 

@@ -132,12 +132,21 @@ class ShallowWaterSolver:
     of ``numerics.scheme`` only.
     """
 
-    def __init__(self, geometry: ShallowGeometry, numerics: ShallowNumerics, batch: int = 1, name: str = "shallow",
-                 dump_dir: str | Path | None = "."):
+    @staticmethod
+    def check(numerics: ShallowNumerics, nx: int) -> None:
+        """Every rule on the numerics and the grid that the constructor enforces, without allocating
+        anything (so a command can refuse a config before it builds a solver).
+
+        Raises:
+            ConfigError: One line naming the key to change.
+        """
         numerics.validate()
         if numerics.scheme == "hydrostatic":
-            _check(geometry.nx <= kk.MAX_NX, "solver.nx", f"<= {kk.MAX_NX} (the row buffers of the hydrostatic kernels)",
-                   geometry.nx)
+            _check(nx <= kk.MAX_NX, "solver.nx", f"<= {kk.MAX_NX} (the row buffers of the hydrostatic kernels)", nx)
+
+    def __init__(self, geometry: ShallowGeometry, numerics: ShallowNumerics, batch: int = 1, name: str = "shallow",
+                 dump_dir: str | Path | None = "."):
+        self.check(numerics, geometry.nx)
         self.geometry, self.numerics, self.batch, self.name = geometry, numerics, batch, name
         self.dump_dir = None if dump_dir is None else Path(dump_dir)
         g = geometry
