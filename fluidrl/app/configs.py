@@ -67,12 +67,15 @@ CONTROLLERS = ("random", "scripted", "idle")
 @dataclass
 class PlayConfig:
     controller: str = "scripted"
-    """random | scripted | idle | a ``fluidrl train`` run directory (its ``best.pt``, else its
-    ``policy.pt``, in the mode the file names; the scene and grid are the run's unless overridden)
-    or one of its policy files (``policies/policy_<k>.pt``)."""
+    """random | scripted | idle | a shipped controller's name (``fluidrl.controllers``) | a
+    ``fluidrl train`` run directory (its ``best.pt``, else its ``policy.pt``, in the mode the file
+    names; the scene and grid are the run's unless overridden) or one of its policy files
+    (``policies/policy_<k>.pt``). ``fluidrl play`` resolves a shipped name to its file
+    (:func:`fluidrl.app.play.play_overrides`)."""
     opponent: str = ""
     """A ball game's right player: empty for the same controller as the left one, else any value
-    ``controller`` takes (a head-to-head game: ``controller=<run> opponent=scripted``)."""
+    ``controller`` takes (a head-to-head game: ``controller=<run> opponent=scripted``); refused on
+    a scene of one player."""
     episodes: int = 4
     seed: int = 0
     record: bool = True
@@ -82,15 +85,17 @@ class PlayConfig:
     realtime: bool = False
 
     def validate(self) -> None:
+        from fluidrl.controllers import shipped
+
         for key in ("controller", "opponent"):
             name = getattr(self, key)
             if name in CONTROLLERS or (key == "opponent" and not name):
                 continue
             path = Path(name)
             if not ((path / "policy.pt").is_file() or (path.suffix == ".pt" and path.is_file())):
-                raise ConfigError(f"{key} must be one of {CONTROLLERS}, a run directory with a trained policy.pt "
-                                  f"(fluidrl train writes one) or a policy file{' or empty' if key == 'opponent' else ''}, "
-                                  f"got {name!r}")
+                raise ConfigError(f"{key} must be one of {CONTROLLERS}, a shipped controller ({', '.join(shipped())}), a run "
+                                  "directory with a trained policy.pt (fluidrl train writes one) or a policy file"
+                                  f"{' or empty' if key == 'opponent' else ''}, got {name!r}")
         _check(1 <= self.episodes <= 256, "episodes", "in [1, 256]", self.episodes)
         _check(self.seed >= 0, "seed", ">= 0 (episode k starts from seed + k)", self.seed)
         _check(self.record_every >= 1, "record_every", ">= 1", self.record_every)

@@ -30,25 +30,27 @@ from fluidrl.app.runs import Results, check_run_dir, dumps_into, recorded, run_d
 from fluidrl.app.scene import SHALLOW_KIND, announce_compilation, scene_job
 from fluidrl.atomic import atomic_path, write_json_atomic
 from fluidrl.log.files import Interrupted
+from fluidrl.scenes import TWO_PLAYER_KINDS
 from fluidrl.solver.config import ConfigError
 
 RESULTS = Results()
 
 
 def play_overrides(overrides: list[str]) -> list[str]:
-    """The command line of ``fluidrl play`` with a learned controller resolved: a shipped name
-    becomes its file (``fluidrl.controllers``), and the controller plays on the scene and grid it
-    was trained on unless the command line sets them (``scene=``, ``solver.nx=``, ``solver.ny=``)."""
+    """The command line of ``fluidrl play`` with learned controllers resolved: a shipped name in
+    ``controller=`` or ``opponent=`` becomes its file (``fluidrl.controllers``), and the controller
+    plays on the scene and grid it was trained on unless the command line sets them (``scene=``,
+    ``solver.nx=``, ``solver.ny=``)."""
     from fluidrl.controllers import shipped_file
 
+    for key in ("controller", "opponent"):
+        path = shipped_file(override_value(overrides, key) or "")
+        if path is not None:
+            overrides = [*(ov for ov in overrides if ov.partition("=")[0].lstrip("+") != key), f"{key}={path}"]
     value = override_value(overrides, "controller")
     if value is None or value in CONTROLLERS:
         return overrides
-    path = shipped_file(value)
-    if path is not None:
-        overrides = [ov for ov in overrides if ov.partition("=")[0].lstrip("+") != "controller"]
-        overrides.append(f"controller={path}")
-    path = path or Path(value)
+    path = Path(value)
     from fluidrl.rl.trainer import policy_file
 
     if not policy_file(path).is_file():
@@ -81,8 +83,10 @@ def check_controller(run_dir: str, scene, solver, key: str = "controller") -> No
         if meta.get(entry) != value:
             saved = meta.get(entry)
             hint = f"solver.nx={saved[0]} solver.ny={saved[1]}" if entry == "grid" and saved else f"{entry}={saved}"
+            # the controller's scene and grid are the game's; an opponent must fit them
+            hint = f"add {hint}" if key == "controller" else "an opponent plays on the controller's scene and grid"
             raise ConfigError(f"{key}: {run_dir} was trained with {entry}={saved!r}, this config gives {value!r} "
-                              f"(add {hint})")
+                              f"({hint})")
     # build the network and load its weights now, so a file that is not a policy is refused here
     from fluidrl.rl.trainer import load_policy
 
@@ -101,6 +105,9 @@ def play_job(cfg: DictConfig):
     scene, reward, solver = scene_job(cfg, ("scene", "reward", "solver", *PLAY_KEYS))
     play = top_level(PlayConfig, cfg)
     play.validate()
+    if play.opponent and scene.kind not in TWO_PLAYER_KINDS:
+        raise ConfigError(f"opponent={play.opponent}: scene {scene.name} has one player; opponent sets a ball game's right "
+                          "player (leave it empty)")
     run_config(cfg)
     for key in ("controller", "opponent"):
         if getattr(play, key) not in (*CONTROLLERS, ""):
