@@ -48,15 +48,16 @@ class PolicyConfig:
         _check(self.encoder in ENCODERS, "policy.encoder", f"one of {ENCODERS}", self.encoder)
         _check(self.activation in ACTIVATIONS, "policy.activation", f"one of {ACTIVATIONS}", self.activation)
         _check(1 <= self.pool <= 16, "policy.pool", "in [1, 16]", self.pool)
-        _check(len(self.channels) >= 1 and all(1 <= c <= 512 for c in self.channels), "policy.channels",
-               "a non-empty list of filter counts in [1, 512]", self.channels)
-        _check(len(self.conv) >= 1 and all(len(c) == 3 and c[0] % 2 == 1 and c[1] >= 1 and c[2] in (1, 2) for c in self.conv),
-               "policy.conv", "a non-empty list of [odd kernel, filters >= 1, stride 1 or 2]", self.conv)
+        _check(1 <= len(self.channels) <= 8 and all(1 <= c <= 512 for c in self.channels), "policy.channels",
+               "a list of 1 to 8 filter counts in [1, 512]", self.channels)
+        _check(1 <= len(self.conv) <= 8 and all(len(c) == 3 and c[0] % 2 == 1 and 1 <= c[0] <= 15 and 1 <= c[1] <= 512
+                                                and c[2] in (1, 2) for c in self.conv),
+               "policy.conv", "a list of 1 to 8 [odd kernel in [1, 15], filters in [1, 512], stride 1 or 2]", self.conv)
         _check(1 <= self.features <= 4096, "policy.features", "in [1, 4096]", self.features)
-        _check(len(self.hidden) >= 1 and all(1 <= h <= 4096 for h in self.hidden), "policy.hidden",
-               "a non-empty list of widths in [1, 4096]", self.hidden)
-        _check(len(self.value_hidden) >= 1 and all(1 <= h <= 4096 for h in self.value_hidden), "policy.value_hidden",
-               "a non-empty list of widths in [1, 4096]", self.value_hidden)
+        _check(1 <= len(self.hidden) <= 8 and all(1 <= h <= 4096 for h in self.hidden), "policy.hidden",
+               "a list of 1 to 8 widths in [1, 4096]", self.hidden)
+        _check(1 <= len(self.value_hidden) <= 8 and all(1 <= h <= 4096 for h in self.value_hidden), "policy.value_hidden",
+               "a list of 1 to 8 widths in [1, 4096]", self.value_hidden)
         _check(len(self.log_std_init) >= 1 and all(-5.0 <= x <= 2.0 for x in self.log_std_init), "policy.log_std_init",
                "one value in [-5, 2], or one per action output", self.log_std_init)
         _check(all(-1.0 <= m <= 1.0 for m in self.mean_init), "policy.mean_init",

@@ -28,6 +28,9 @@ FLUIDS = ("smoke", "liquid")
 UNSEEDED_TAG = 0x5EED
 """Entropy tag of the generators of members never reset with a seed (disjoint from int seeds)."""
 OBSERVATIONS = ("field", "low_dim")
+MAX_STEPS = 10**5
+"""An episode's steps at most (``scene.steps``; ``algo.horizon``'s bound too): a rollout holds
+every step of its trajectories (2000 s of simulated time at dt 0.02 s)."""
 
 
 @dataclass
@@ -75,8 +78,8 @@ class SceneConfig:
     def validate(self, width: float, height: float) -> None:
         _check(self.fluid in FLUIDS, "scene.fluid", f"one of {FLUIDS}", self.fluid)
         _check(self.observation in OBSERVATIONS, "scene.observation", f"one of {OBSERVATIONS}", self.observation)
-        _check(self.steps >= 1, "scene.steps", ">= 1", self.steps)
-        _check(len(self.jets) >= 1, "scene.jets", "at least one jet", len(self.jets))
+        _check(1 <= self.steps <= MAX_STEPS, "scene.steps", "in [1, 1e5]", self.steps)
+        _check(1 <= len(self.jets) <= 8, "scene.jets", "one to 8 jets", len(self.jets))
         for k, (jet, inherited) in enumerate(zip(self.jets, self._jets_inherited)):
             key = f"scene.jets[{k}]"
             try:

@@ -85,8 +85,9 @@ class MusicConfig(SceneConfig):
     def validate(self, width: float, height: float) -> None:
         super().validate(width, height)
         _check(self.t_ac > 0.0, "scene.t_ac", "> 0 s", self.t_ac)
-        _check(self.notes >= 1, "scene.notes", ">= 1", self.notes)
-        _check(self.sheets >= 1, "scene.sheets", ">= 1", self.sheets)
+        _check(1 <= self.notes <= 1000, "scene.notes", "in [1, 1000]", self.notes)
+        # every sheet is drawn when the scene is built
+        _check(1 <= self.sheets <= 10000, "scene.sheets", "in [1, 10000]", self.sheets)
         for key in ("first_time", "spacing"):
             r = getattr(self, key)
             _check(len(r) == 2 and 0.0 < r[0] <= r[1], f"scene.{key}", "[lo, hi] with 0 < lo <= hi, s", r)

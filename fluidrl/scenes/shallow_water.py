@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fluidrl.scenes.base import StepResult, UNSEEDED_TAG
+from fluidrl.scenes.base import MAX_STEPS, StepResult, UNSEEDED_TAG
 from fluidrl.scenes.rewards import shallow_water_terms
 from fluidrl.solver.config import ConfigError, SolverConfig, _check
 from fluidrl.solver.shallow import ShallowGeometry, ShallowNumerics, ShallowWaterSolver
@@ -125,14 +125,14 @@ class ShallowWaterConfig:
 
     def validate(self, width: float, height: float) -> None:
         _check(self.observation in OBSERVATIONS, "scene.observation", f"one of {OBSERVATIONS}", self.observation)
-        _check(self.steps >= 1, "scene.steps", ">= 1", self.steps)
+        _check(1 <= self.steps <= MAX_STEPS, "scene.steps", "in [1, 1e5]", self.steps)
         _check(self.tank_depth > 0.0, "scene.tank_depth", "> 0 m", self.tank_depth)
         _check(0.0 <= self.hill_height < self.tank_depth, "scene.hill_height", f"in [0, {self.tank_depth:g}) m",
                self.hill_height)
         _check(0.0 < self.hill_width < width, "scene.hill_width", f"in (0, {width:g}) m", self.hill_width)
         _check(0.0 < self.initial_depth < self.tank_depth, "scene.initial_depth", f"in (0, {self.tank_depth:g}) m",
                self.initial_depth)
-        _check(1 <= self.sources, "scene.sources", ">= 1", self.sources)
+        _check(1 <= self.sources <= 64, "scene.sources", "in [1, 64]", self.sources)
         _check(0.0 <= self.source_min <= self.source_max < self.tank_depth, "scene.source_max",
                f"in [source_min, tank_depth) = [{self.source_min:g}, {self.tank_depth:g}) m", self.source_max)
         _check(self.source_min >= 0.0, "scene.source_min", ">= 0 m", self.source_min)
