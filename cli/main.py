@@ -13,7 +13,9 @@ Each command is a Hydra job with its own primary config in ``conf/`` (``fluidrl 
    directory (``outputs/<date>/<time>-<command>``, the time to the microsecond; sweeps under
    ``outputs/multirun/``), sets up logging and launches the jobs; the task hands the composed
    config and that directory to ``fluidrl.app``. Ctrl-C stops a run with one line saying what it
-   kept and exit status 130.
+   kept and exit status 130; a run that fails (a blow-up, a diverged training, a dead worker) ends
+   with one line saying what happened, what it kept and how to go on, its traceback in
+   ``<run dir>/error.txt``, and exit status 1.
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ from typing import Any, NoReturn
 
 EXIT_USAGE = 2
 """Exit status for a bad command line or config (the same as argparse's)."""
+EXIT_FAILED = 1
+"""Exit status of a run that failed after it started (Hydra's own for a failed job)."""
 EXIT_INTERRUPTED = 130
 """Exit status after Ctrl-C (128 + SIGINT, as a shell reports it)."""
 
@@ -340,14 +344,23 @@ def _run(command: Command, overrides: list[str], flags: list[str]) -> None:
     """Hand the checked overrides to a Hydra task function, which creates the run directory."""
     import hydra
     from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
 
     from fluidrl.app import CONFIG_MODULE
+    from fluidrl.app.runs import RunFailed
 
     run = _app_function(command.run)
 
     def task(cfg: Any) -> Any:
-        # the value is an adaptive sweeper's objective (fluidrl sweep)
-        return run(cfg, Path(HydraConfig.get().runtime.output_dir))
+        try:
+            # the value is an adaptive sweeper's objective (fluidrl sweep)
+            return run(cfg, Path(HydraConfig.get().runtime.output_dir))
+        except RunFailed as exc:
+            if HydraConfig.get().mode == RunMode.MULTIRUN:
+                raise   # Hydra reports a failed job once the other jobs of its batch have run
+            # the run's own line instead of Hydra's traceback (that is in the run's error.txt)
+            print(f"fluidrl: {' '.join(str(exc).split())}", file=sys.stderr)
+            raise SystemExit(EXIT_FAILED) from None
 
     main = hydra.main(version_base="1.3", config_path=f"pkg://{CONFIG_MODULE}", config_name=command.config_name)(task)
     # @hydra.main parses sys.argv itself.
@@ -363,7 +376,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     Returns:
         The exit status: 0, 2 when no command is given, 130 after Ctrl-C. Bad commands and configs
-        exit through SystemExit with status 2; a job that fails inside Hydra exits with status 1.
+        exit through SystemExit with status 2; a run that fails after it started exits through
+        SystemExit with status 1 (one line on stderr), as does a failed job of a multirun (Hydra's
+        report).
     """
     args = list(sys.argv[1:] if argv is None else argv)
     if not args:

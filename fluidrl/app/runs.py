@@ -2,7 +2,9 @@
 its record (``result.json``) when it ends.
 
 :func:`check_run_dir` is the one rule on a directory: the command line's check runs it on the
-directory Hydra is about to make, and every run again on the directory it holds.
+directory Hydra is about to make, and every run again on the directory it holds. :func:`recorded`
+writes the record, and a run that fails after it started leaves its traceback in ``error.txt``
+beside it and ends in :class:`RunFailed`, whose one line the command prints.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import contextlib
 import dataclasses
 import os
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -148,6 +150,24 @@ class Recording:
     value: Any = None
     metrics: dict | None = None
     objective: float = float("nan")
+    going_on: Callable[[], str] | None = None
+    """Asked when the run fails: what it kept and the command that goes on from there (a clause
+    of :class:`RunFailed`'s line)."""
+
+
+ERROR_FILE = "error.txt"
+"""The traceback of a run that failed after it started, in its run directory."""
+
+
+class RunFailed(RuntimeError):
+    """A run stopped by an error after it started, once :func:`recorded` wrote its record and its
+    traceback (``error.txt``): ``str()`` is one line saying what happened, what the run kept and
+    how to go on; ``status`` is the record's (diverged, failed, refused); the error itself is the
+    ``__cause__``."""
+
+    def __init__(self, line: str, status: str):
+        super().__init__(line)
+        self.status = status
 
 
 def job_overrides() -> list[str]:
@@ -159,15 +179,18 @@ def job_overrides() -> list[str]:
 
 def _divergence_types() -> tuple[type[BaseException], ...]:
     from fluidrl.rl.trainer import TrainingDiverged
+    from fluidrl.solver.shallow.solver import BlowUp
     from fluidrl.solver.solver import BlowUpError
 
-    return BlowUpError, TrainingDiverged
+    return BlowUpError, BlowUp, TrainingDiverged
 
 
 @contextlib.contextmanager
 def recorded(command: str, cfg: DictConfig, run_dir: Path, reraise: bool = True) -> Iterator[Recording]:
     """Write ``run_dir/result.json`` when the block ends: finished, or the status and one line of
-    the error (re-raised unless ``reraise`` is False; Ctrl-C always is)."""
+    the error. An error also leaves its traceback in ``run_dir/error.txt`` and then raises
+    :class:`RunFailed` (with ``reraise`` False, a sweep's job, it prints its line and returns);
+    Ctrl-C is re-raised as it is."""
     from datetime import datetime, timezone
 
     from fluidrl.log.result import RunResult, write_result
@@ -186,13 +209,20 @@ def recorded(command: str, cfg: DictConfig, run_dir: Path, reraise: bool = True)
         status = ("interrupted" if isinstance(exc, KeyboardInterrupt) else "refused" if isinstance(exc, ConfigError)
                   else "diverged" if isinstance(exc, _divergence_types()) else "failed")
         lines = str(exc).strip().splitlines()
-        rec.record.status, rec.record.error = status, f"{type(exc).__name__}: {lines[0] if lines else ''}"[:500]
-        if reraise or isinstance(exc, KeyboardInterrupt):
+        error = f"{type(exc).__name__}: {lines[0] if lines else ''}"
+        rec.record.status, rec.record.error = status, error[:500]
+        if isinstance(exc, KeyboardInterrupt):
             raise
         import traceback
 
-        print(f"{run_dir}: {status}: {rec.record.error}")
-        (Path(run_dir) / "error.txt").write_text("".join(traceback.format_exception(exc)))
+        log = Path(run_dir) / ERROR_FILE
+        log.write_text("".join(traceback.format_exception(exc)))
+        if not reraise:
+            print(f"{run_dir}: {status}: {rec.record.error}")
+            return
+        kept = rec.going_on() if rec.going_on is not None else ""
+        raise RunFailed(f"{command} {status}: {error}; {kept + '; ' if kept else ''}the traceback is in {log}",
+                        status) from exc
     finally:
         rec.record.metrics, rec.record.objective = rec.metrics or {}, rec.objective
         rec.record.wall_s, rec.record.ended = time.perf_counter() - t0, now()

@@ -32,7 +32,8 @@ from omegaconf import DictConfig
 
 from fluidrl.app.configs import check_installed, compose, estimate_memory, run_config, to_typed, top_level
 from fluidrl.app.play import run_meta
-from fluidrl.app.runs import Results, check_not_in_use, check_run_dir, dumps_into, recorded, run_directory
+from fluidrl.app.runs import (Results, check_not_in_use, check_run_dir, dumps_into, job_overrides, recorded,
+                              run_directory)
 from fluidrl.app.scene import SHALLOW_KIND, announce_compilation, scene_common_reward, scene_job
 from fluidrl.atomic import write_json_atomic
 from fluidrl.log.files import Interrupted
@@ -268,6 +269,25 @@ def _vector_env(scene, reward, solver, batch: int):
     return FluidVectorEnv(build_scene(scene, reward, solver, batch=batch))
 
 
+def _resume_line(out: Path) -> str:
+    """Where a stopped run's last checkpoint is and the command that goes on from it (the run's own
+    overrides, less where it ran)."""
+    import shlex
+
+    from fluidrl.rl.checkpoint import load
+
+    if not (out / "trainer.pt").is_file():
+        return "no iteration had finished, so there is no checkpoint to resume from"
+    try:   # policy.pt is saved beside trainer.pt, and is the smaller file to read
+        done = f" (iteration {int(load(out / 'policy.pt', 'resume')['meta']['iteration'])})"
+    except (ConfigError, KeyError, TypeError, ValueError):
+        done = ""
+    same = [ov for ov in job_overrides()
+            if not ov.lstrip("+~").startswith("hydra") and ov.partition("=")[0].lstrip("+~") not in ("resume", "overwrite")]
+    command = shlex.join(["fluidrl", "train", f"resume={out}", *same])
+    return f"the last checkpoint is {out / 'trainer.pt'}{done}; {command} goes on from it"
+
+
 def _next_iteration(out: Path) -> int:
     from fluidrl.rl.checkpoint import load
 
@@ -385,6 +405,7 @@ def run_train(cfg: DictConfig, output_dir: str | Path, reraise: bool = True) -> 
     # whatever weights it trained on: the paper's rescaled reward of Section 5.5.
     eval_reward = scene_common_reward(scene.name) or reward
     with run_directory(out), recorded("train", cfg, out, reraise=reraise) as result:
+        result.going_on = lambda: _resume_line(out)
         result.value = run(train=train, algo=algo, policy=policy, scene=scene, reward=reward,
                            solver=dumps_into(solver, Path(output_dir)), output_dir=Path(output_dir),
                            eval_reward=eval_reward)
