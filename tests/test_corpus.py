@@ -2,11 +2,16 @@
 what is allowed, exit status 2, and no run directory.
 
 Each row is (name, command line, the first words of the message after ``fluidrl: ``); ``{tmp}``
-stands for the test's scratch directory, which holds a finished run of each command, a file, a
-directory in use and two files that are not policies (:func:`_scratch`). The command runs in
-process through ``fluidrl.cli.main.main`` with the run step replaced by a marker, so an input that
-would run shows up as a failure ("ran") instead of running; ``tests/test_cli.py`` runs a few of
-them through the installed executable.
+stands for the test's scratch directory, which holds a finished run of each command, a failed
+run's record, a file, a directory in use, two files that are not policies, a checkpoint without
+the training state and a file of fields of another grid (:func:`_scratch`); ``{shipped}`` for the
+shipped controllers' folder. The command runs in process through ``fluidrl.cli.main.main`` with
+the run step replaced by a marker, so an input that would run shows up as a failure ("ran")
+instead of running; ``tests/test_cli.py`` runs a few of them through the installed executable.
+Ray counts as not installed, whatever this machine has.
+
+Below the table: a corrupt job record in a sweep counts as unfinished, and a run that fails once
+it started ends in one line naming what it kept and how to go on, its traceback in a file.
 """
 
 from __future__ import annotations
@@ -18,18 +23,27 @@ import pytest
 
 from fluidrl import app
 from fluidrl.cli import main as cli
+from fluidrl.controllers import HERE as SHIPPED
 
 CORPUS = [
     # runs never lose results: finished runs, the working directory, files, directories in use
-    ("play_into_a_finished_play", "play hydra.run.dir={tmp}/done_play", "hydra.run.dir={tmp}/done_play already holds a finished run's results (play.json)"),
-    ("play_into_the_working_directory_with_results", "play hydra.run.dir=.", "hydra.run.dir=. already holds a finished run's results"),
+    ("play_into_a_finished_play", "play hydra.run.dir={tmp}/done_play", "hydra.run.dir={tmp}/done_play already holds a run's results (play.json)"),
+    ("play_into_the_working_directory_with_results", "play hydra.run.dir=.", "hydra.run.dir=. already holds a run's results"),
     ("play_with_an_empty_run_dir", "play hydra.run.dir=", "hydra.run.dir is empty"),
-    ("bench_into_a_finished_bench", "bench hydra.run.dir={tmp}/done_bench", "hydra.run.dir={tmp}/done_bench already holds a finished run's results (bench.json)"),
+    ("bench_into_a_finished_bench", "bench hydra.run.dir={tmp}/done_bench", "hydra.run.dir={tmp}/done_bench already holds a run's results (bench.json)"),
     ("train_into_a_training_run", "train hydra.run.dir={tmp}/done_train", "hydra.run.dir={tmp}/done_train already holds a training run (trainer.pt); give resume="),
     ("play_into_a_file", "play hydra.run.dir={tmp}/a_file", "hydra.run.dir={tmp}/a_file is a file"),
     ("bench_into_a_file", "bench hydra.run.dir={tmp}/a_file/run", "hydra.run.dir={tmp}/a_file/run: {tmp}/a_file is a file"),
     ("play_into_a_directory_in_use", "play hydra.run.dir={tmp}/in_use", "hydra.run.dir={tmp}/in_use is in use by a running fluidrl job"),
-    ("sweep_into_a_finished_job", "play -m seed=0,1 hydra.sweep.dir={tmp}/sweep", "hydra.sweep.dir={tmp}/sweep/1 already holds a finished run's results"),
+    ("sweep_into_a_finished_job", "play -m seed=0,1 hydra.sweep.dir={tmp}/sweep", "hydra.sweep.dir={tmp}/sweep/1 already holds a run's results"),
+    # ... whichever command made them: a run of another command, a failed run's record, a sweep around a run
+    ("train_into_a_play_run", "train hydra.run.dir={tmp}/done_play", "hydra.run.dir={tmp}/done_play already holds a run's results (play.json); give another directory"),
+    ("play_into_a_training_run", "play hydra.run.dir={tmp}/done_train", "hydra.run.dir={tmp}/done_train already holds a training run (trainer.pt); give another directory"),
+    ("bench_into_a_play_run", "bench hydra.run.dir={tmp}/done_play", "hydra.run.dir={tmp}/done_play already holds a run's results (play.json)"),
+    ("play_into_a_failed_run", "play hydra.run.dir={tmp}/failed_run", "hydra.run.dir={tmp}/failed_run already holds a run's results (result.json)"),
+    ("multirun_into_a_training_run", "play -m seed=0,1 hydra.sweep.dir={tmp}/done_train", "hydra.sweep.dir={tmp}/done_train already holds a training run (trainer.pt)"),
+    ("sweep_into_a_play_run", "sweep hydra.sweep.dir={tmp}/done_play", "hydra.sweep.dir={tmp}/done_play already holds a run's results (play.json)"),
+    ("sweep_job_into_a_play_run", "sweep sweep=base reward.w_v=0,1 hydra.sweep.dir={tmp}/sweep", "hydra.sweep.dir={tmp}/sweep/1 already holds a run's results (play.json)"),
     ("overwrite_not_a_bool", "play overwrite=maybe", "overwrite: Value 'maybe' is not a valid bool"),
     # stability: the time step against the tested CFL number, finite numbers only
     ("play_dt_10", "play solver.dt=10", "solver.dt=10 s moves the flow"),
@@ -74,6 +88,9 @@ CORPUS = [
     ("controller_checkpoint_not_a_policy", "play controller={tmp}/not_a_policy", "controller: {tmp}/not_a_policy/policy.pt is not a fluidrl policy (no entry 'policy')"),
     ("controller_missing", "play controller={tmp}/nothing", "controller must be one of"),
     ("controller_name_unknown", "play controller=smart", "controller must be one of"),
+    ("controller_shipped_name_mistyped", "play controller=balance_smoke_bal", "controller must be one of ('random', 'scripted', 'idle'), a shipped controller (balance_smoke_ball), "),
+    ("opponent_shipped_name_mistyped", "play scene=ballgame_zerosum opponent=balance_smoke_bal", "opponent must be one of ('random', 'scripted', 'idle'), a shipped controller (balance_smoke_ball), "),
+    ("opponent_shipped_for_another_scene", "play scene=ballgame_zerosum opponent=balance_smoke_ball", "opponent: {shipped}/balance_smoke_ball.pt was trained with scene='balance_smoke_ball', this config gives 'ballgame_zerosum' (an opponent plays on the controller's scene and grid)"),
     ("play_seed_negative", "play seed=-1", "seed must be >= 0"),
     ("sweep_second_job_seed_negative", "play -m seed=0,-1", "seed must be >= 0"),
     ("sweep_second_job_dt_10", "play -m solver.dt=0.02,10", "solver.dt=10 s moves the flow"),
@@ -85,6 +102,20 @@ CORPUS = [
     ("sweep_top_0", "sweep sweep.top=0", "sweep.top must be in [1, 100]"),
     ("sweep_interval_on_a_grid", "sweep reward.w_v=interval(0,1)", "override reward.w_v=interval(0,1): the basic sweeper"),
     ("sweep_second_value_bad", "sweep reward.w_v=0 reward.w_e=0 algo.trajectories=2,0", "algo.trajectories must be in [1, 1024], got 0 (job 1 of 4"),
+    ("sweep_grid_without_jobs", "sweep sweep=base seed=range(0,0)", "the sweep has no jobs: seed=range(0,0) gives no values"),
+    ("multirun_without_jobs", "play -m scene=glob(nothing*)", "the sweep has no jobs: scene=glob(nothing*) gives no values"),
+    # what a run would find out only once it started: its inputs' headers, optional dependencies, a scene's numerics
+    ("train_pretrain_of_another_grid", "train pretrain={tmp}/fields_40x24.h5", "pretrain: {tmp}/fields_40x24.h5 holds fields of shape (2, 24, 40), this run observes (2, 48, 80)"),
+    ("train_pretrain_of_another_scene", "train scene=shallow_water solver.nx=40 solver.ny=24 pretrain={tmp}/fields_40x24.h5", "pretrain: {tmp}/fields_40x24.h5 holds fields of shape (2, 24, 40), this run observes (3, 24, 40)"),
+    ("train_on_ray_without_ray", "train ray_workers=2", "ray_workers=2 needs ray to sample on Ray actors, and it is not installed: pip install 'fluidrl[ray]'"),
+    ("train_resume_without_the_training_state", "train resume={tmp}/stateless_train", "resume: {tmp}/stateless_train/trainer.pt lacks the training state a run resumes from (no delta, policy,"),
+    ("shallow_water_without_gravity", "play scene=shallow_water solver.gravity=0", "solver.gravity must be > 0 m/s^2 for shallow water"),
+    ("shallow_water_wider_than_its_kernels", "train scene=shallow_water solver.nx=2100 solver.ny=1260", "solver.nx must be <= 2052 (the row buffers of the hydrostatic kernels)"),
+    # inputs that would do nothing on the chosen scene or policy
+    ("play_opponent_on_a_one_player_scene", "play opponent=scripted", "opponent=scripted: scene balance_smoke_ball has one player"),
+    ("play_shipped_opponent_on_a_one_player_scene", "play controller=balance_smoke_ball opponent=balance_smoke_ball", "opponent={shipped}/balance_smoke_ball.pt: scene balance_smoke_ball has one player"),
+    ("train_pretrain_without_an_autoencoder", "train policy=mlp pretrain={tmp}/fields_40x24.h5", "pretrain: policy.encoder=none has no autoencoder to pre-train"),
+    ("train_save_fields_without_fields", "train policy=mlp scene.observation=low_dim save_fields=true", "save_fields=true: scene.observation=low_dim samples no fields"),
     ("train_a_ball_game_odd_trajectories", "train scene=ballgame_winwin algo.trajectories=3", "algo.trajectories: an even number for a ball game"),
     ("train_a_ball_game_on_ray", "train scene=ballgame_zerosum ray_workers=2", "ray_workers: 0 for a ball game"),
     ("play_opponent_missing", "play scene=ballgame_zerosum opponent={tmp}/nothing", "opponent must be one of ('random', 'scripted', 'idle')"),
@@ -108,7 +139,7 @@ CORPUS = [
     ("video_fps_zero", "play video_fps=0", "video_fps must be in [1, 120]"),
     ("record_every_zero", "play record_every=0", "record_every must be >= 1"),
     ("threads_negative", "play solver.threads=-1", "solver.threads must be >= 0"),
-    ("steps_zero", "play scene.steps=0", "scene.steps must be >= 1"),
+    ("steps_zero", "play scene.steps=0", "scene.steps must be in [1, 1e5]"),
     ("tilt_max_90", "play scene.jets.0.tilt_max=90", "scene.jets[0].tilt_max must be in [0, 90) degrees"),
     ("jet_speed_negative", "play scene.jets.0.speed=-1", "scene.jets[0].speed must be >= 0 m/s"),
     ("jet_defaults_tilt_max_90", "play scene.jet_defaults.tilt_max=90", "scene.jet_defaults.tilt_max (of scene.jets[0]) must be in [0, 90) degrees"),
@@ -126,6 +157,15 @@ CORPUS = [
      "bench.train_policies[1]=bogus: not a training network"),
     ("bench_train_subsample_zero", "bench bench.train_subsample.paper=0", "bench.train_subsample.paper must be in (0, 1]"),
     ("bench_batch_zero", "bench bench.batch=0", "bench.batch must be in [1, 4096]"),
+    # every count that allocates has a bound
+    ("music_sheets_unbounded", "play scene=music scene.fixed_sheet=true scene.sheets=1000000000", "scene.sheets must be in [1, 10000]"),
+    ("music_notes_unbounded", "play scene=music scene.notes=100000000 scene.spacing=[1e-9,1e-9]", "scene.notes must be in [1, 1000]"),
+    ("steps_unbounded", "play scene.steps=100000000", "scene.steps must be in [1, 1e5]"),
+    ("shallow_water_steps_unbounded", "play scene=shallow_water scene.steps=100000000", "scene.steps must be in [1, 1e5]"),
+    ("shallow_water_sources_unbounded", "play scene=shallow_water scene.sources=100000", "scene.sources must be in [1, 64]"),
+    ("jets_unbounded", "play scene.jets=[{},{},{},{},{},{},{},{},{}]", "scene.jets must be one to 8 jets"),
+    ("policy_conv_filters_unbounded", "train policy=paper policy.conv=[[7,100000,2]]", "policy.conv must be a list of 1 to 8 [odd kernel in [1, 15], filters in [1, 512]"),
+    ("policy_hidden_layers_unbounded", "train policy.hidden=[8,8,8,8,8,8,8,8,8]", "policy.hidden must be a list of 1 to 8 widths"),
     ("unknown_key", "play solver.bogus=1", "unknown key solver.bogus"),
     ("unknown_top_level_key", "play +bogus=1", "unknown key bogus"),
     ("unknown_scene_file", "play scene=nope", "In 'play': Could not find 'scene/nope'"),
@@ -138,8 +178,11 @@ CORPUS = [
 
 
 def _scratch(tmp: Path) -> None:
-    """A finished run of each command, a file, two files that are not policies, a working directory
-    that holds a finished run."""
+    """A finished run of each command, a failed run's record, a file, two files that are not
+    policies, a checkpoint without the training state, fields of a 40 x 24 grid, a working
+    directory that holds a finished run."""
+    import h5py
+    import numpy as np
     import torch
 
     (tmp / "done_play").mkdir()
@@ -158,6 +201,12 @@ def _scratch(tmp: Path) -> None:
     torch.save({"meta": meta, "iteration": 3}, tmp / "not_a_policy" / "policy.pt")
     (tmp / "cwd").mkdir()
     (tmp / "cwd" / "play.json").write_text("{}")
+    (tmp / "failed_run").mkdir()
+    (tmp / "failed_run" / "result.json").write_text('{"status": "failed"}')
+    (tmp / "stateless_train").mkdir()
+    torch.save({"meta": meta, "iteration": 3}, tmp / "stateless_train" / "trainer.pt")
+    with h5py.File(tmp / "fields_40x24.h5", "w") as f:
+        f["field"] = np.zeros((3, 2, 24, 40), np.float32)
 
 
 def _tree(root: Path) -> set[str]:
@@ -180,6 +229,7 @@ def test_bad_input_is_refused_in_one_line(scratch: Path, monkeypatch: pytest.Mon
     monkeypatch.chdir(scratch / "cwd")
     # the memory rows are refused against a 16 GiB machine, whatever this one has
     monkeypatch.setattr(app.configs, "machine_memory", lambda: 16 * 2**30)
+    monkeypatch.setattr(app.configs, "installed", lambda module: module != "ray")
     ran = []
     monkeypatch.setattr(cli, "_run", lambda *args: ran.append(args))
     before = _tree(scratch)
@@ -192,7 +242,8 @@ def test_bad_input_is_refused_in_one_line(scratch: Path, monkeypatch: pytest.Mon
     assert exit_info.value.code == 2, err
     lines = err.splitlines()
     assert len(lines) == 1, err
-    assert lines[0].startswith("fluidrl: " + first_words.replace("{tmp}", str(scratch))), lines[0]
+    expected = first_words.replace("{tmp}", str(scratch)).replace("{shipped}", str(SHIPPED))
+    assert lines[0].startswith("fluidrl: " + expected), lines[0]
     assert _tree(scratch) == before   # no run directory, nothing written
 
 
@@ -206,6 +257,8 @@ def test_the_corpus_covers_every_command_and_enough_inputs() -> None:
     "play hydra.run.dir={tmp}/done_play overwrite=true",
     "bench hydra.run.dir={tmp}/done_bench overwrite=true",
     "play hydra.run.dir={tmp}/fresh",
+    "play scene=ballgame_zerosum opponent=random",           # a ball game's right player
+    "train hydra.run.dir={tmp}/stateless_train overwrite=true",
     "play scene=music solver.dt=0.04",                       # twice the shipped CFL number: the tested limit
 ])
 def test_good_input_reaches_the_run(scratch: Path, monkeypatch: pytest.MonkeyPatch, line: str) -> None:
@@ -243,3 +296,109 @@ def test_default_run_directories_differ_within_a_second() -> None:
     with initialize_config_module(app.CONFIG_MODULE, version_base="1.3"):
         dirs = {compose("play", return_hydra_config=True).hydra.run.dir for _ in range(3)}
     assert len(dirs) == 3, dirs
+
+
+def test_the_resume_check_asks_for_what_the_trainer_saves(tmp_path: Path) -> None:
+    """``check_resume_state`` refuses a trainer.pt without the entries ``Trainer.restore`` reads;
+    every one of them is in what ``Trainer.state`` saves (a trainer on Pendulum, no solver)."""
+    import gymnasium as gym
+    from gymnasium.vector import AutoresetMode
+
+    from fluidrl.bench.pendulum import _env
+    from fluidrl.rl.checkpoint import RESUME_KEYS
+    from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
+    from fluidrl.rl.trainer import Trainer
+
+    env = gym.vector.SyncVectorEnv([_env], autoreset_mode=AutoresetMode.SAME_STEP)
+    trainer = Trainer(env, PolicyConfig(encoder="none", log_std_init=[0.0]), AlgoConfig(trajectories=1), TrainConfig(),
+                      tmp_path, horizon=4)
+    assert set(RESUME_KEYS) <= set(trainer.state())
+
+
+def test_a_launcher_whose_plugin_is_missing_names_the_extra_that_brings_it(monkeypatch: pytest.MonkeyPatch,
+                                                                          capsys: pytest.CaptureFixture,
+                                                                          tmp_path: Path) -> None:
+    import importlib.util
+
+    if importlib.util.find_spec("hydra_plugins.hydra_ray_launcher") is not None:
+        pytest.skip("Hydra's Ray launcher is installed here")
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["sweep", "hydra/launcher=ray_cluster"])
+    err = capsys.readouterr().err
+    assert exit_info.value.code == 2 and len(err.splitlines()) == 1, err
+    assert err.startswith("fluidrl: In 'hydra/launcher/ray_cluster': Could not load 'hydra/launcher/ray': the config of "
+                          "a Hydra plugin that is not installed (pip install 'fluidrl[ray]')"), err
+    assert not any(tmp_path.iterdir())
+
+
+def test_a_job_with_a_corrupt_record_counts_as_unfinished_and_runs_again(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                                         capsys: pytest.CaptureFixture) -> None:
+    """A job directory whose result.json is no result record (cut short, edited by hand): the
+    sweep's check counts the job as one to run, and the job keeps the file aside, says so in one
+    line and trains again."""
+    from fluidrl.app.configs import compose
+
+    monkeypatch.chdir(tmp_path)
+    job = tmp_path / "sweep" / "0"
+    job.mkdir(parents=True)
+    (job / "result.json").write_text('{"schema": "fluidrl.result/1", "status": "fini')
+    monkeypatch.setattr(cli, "_run", lambda *args: None)
+    assert cli.main(["sweep", "sweep=base", "seed=0", f"hydra.sweep.dir={tmp_path / 'sweep'}"]) == 0
+    assert "1 jobs, 0 finished before, 1 to run" in capsys.readouterr().out
+
+    trained = []
+    monkeypatch.setattr(app.sweep, "run_train", lambda cfg, out, reraise: trained.append(cfg.overwrite))
+    app.run_sweep_job(compose("train", ["+sweep=base", "seed=0"]), job)
+    said = [line for line in capsys.readouterr().out.splitlines() if "result.json" in line]
+    assert said == [f"{job}: its result.json is no result record (kept as result.0.json): the job counts as "
+                    "unfinished and runs again"]
+    assert (job / "result.0.json").is_file() and not (job / "result.json").exists()
+    assert trained == [True]
+
+
+TINY_TRAIN = ["solver.threads=1", "torch_threads=1", "solver.nx=40", "solver.ny=24", "scene.steps=8", "algo.iterations=3",
+              "algo.trajectories=2", "eval_episodes=2", "test_episodes=2", "progress=false"]
+
+
+@pytest.mark.parametrize(("error", "status"), [("blow_up", "diverged"), ("diverged", "diverged"), ("worker", "failed")])
+def test_a_run_that_fails_once_started_ends_in_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                        capsys: pytest.CaptureFixture, error: str, status: str) -> None:
+    """A tiny in-process ``fluidrl train`` whose third iteration fails, two being checkpointed: a
+    numerical blow-up (the solver's BlowUpError, its state dumped), a diverged update
+    (TrainingDiverged) or a sampling worker that died. One line on stderr says what happened,
+    where the dump and the last checkpoint are and the command that resumes, exit status 1; the
+    traceback is in the run's error.txt and result.json keeps the status."""
+    import json
+
+    from fluidrl.rl.trainer import Trainer, TrainingDiverged
+    from fluidrl.solver import BlowUpError
+
+    run = tmp_path / "run"
+    dump = run / "blowup_balance_smoke_ball_step5.h5"
+    errors = {"blow_up": BlowUpError(f"blow-up in scene 'balance_smoke_ball' at step 5: kinetic energy 3e+07 > 1e+06; "
+                                     f"state dumped to {dump}", 5, "balance_smoke_ball", dump),
+              "diverged": TrainingDiverged("iteration 3: the KL of the policy to the sampling one is nan"),
+              "worker": RuntimeError("the sampling worker died (exit code 137)")}
+
+    def fail(self):
+        self.iteration = 2
+        self.save()   # as the two finished iterations left it
+        raise errors[error]
+
+    monkeypatch.setattr(Trainer, "iterate", fail)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["train", *TINY_TRAIN, f"hydra.run.dir={run}"])
+    err = capsys.readouterr().err
+    assert exit_info.value.code == 1, err
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    line = lines[0]
+    assert line.startswith(f"fluidrl: train {status}: {type(errors[error]).__name__}: {str(errors[error])}; "), line
+    assert (f"; the last checkpoint is {run / 'trainer.pt'} (iteration 2); fluidrl train resume={run} "
+            f"{' '.join(TINY_TRAIN)} goes on from it; the traceback is in {run / 'error.txt'}") in line, line
+    traceback = (run / "error.txt").read_text()
+    assert traceback.startswith("Traceback") and type(errors[error]).__name__ in traceback
+    result = json.loads((run / "result.json").read_text())
+    assert result["status"] == status and result["error"].startswith(type(errors[error]).__name__)
