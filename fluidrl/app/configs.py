@@ -54,8 +54,9 @@ class RunConfig:
     """What every command's run directory obeys (top-level keys, ``fluidrl play overwrite=true``)."""
 
     overwrite: bool = False
-    """Run into a directory that holds a finished run's results (play.json, bench.json, a training
-    run's trainer.pt), replacing them; without it such a directory is refused."""
+    """Run into a directory that holds any command's results (``fluidrl.app.runs.RESULT_FILES``:
+    trainer.pt, play.json, bench.json, summary.json, result.json), replacing them; without it such
+    a directory is refused, whichever command made them."""
 
 
 RUN_KEYS = tuple(f.name for f in dataclasses.fields(RunConfig))
@@ -66,12 +67,15 @@ CONTROLLERS = ("random", "scripted", "idle")
 @dataclass
 class PlayConfig:
     controller: str = "scripted"
-    """random | scripted | idle | a ``fluidrl train`` run directory (its ``best.pt``, else its
-    ``policy.pt``, in the mode the file names; the scene and grid are the run's unless overridden)
-    or one of its policy files (``policies/policy_<k>.pt``)."""
+    """random | scripted | idle | a shipped controller's name (``fluidrl.controllers``) | a
+    ``fluidrl train`` run directory (its ``best.pt``, else its ``policy.pt``, in the mode the file
+    names; the scene and grid are the run's unless overridden) or one of its policy files
+    (``policies/policy_<k>.pt``). ``fluidrl play`` resolves a shipped name to its file
+    (:func:`fluidrl.app.play.play_overrides`)."""
     opponent: str = ""
     """A ball game's right player: empty for the same controller as the left one, else any value
-    ``controller`` takes (a head-to-head game: ``controller=<run> opponent=scripted``)."""
+    ``controller`` takes (a head-to-head game: ``controller=<run> opponent=scripted``); refused on
+    a scene of one player."""
     episodes: int = 4
     seed: int = 0
     record: bool = True
@@ -81,15 +85,17 @@ class PlayConfig:
     realtime: bool = False
 
     def validate(self) -> None:
+        from fluidrl.controllers import shipped
+
         for key in ("controller", "opponent"):
             name = getattr(self, key)
             if name in CONTROLLERS or (key == "opponent" and not name):
                 continue
             path = Path(name)
             if not ((path / "policy.pt").is_file() or (path.suffix == ".pt" and path.is_file())):
-                raise ConfigError(f"{key} must be one of {CONTROLLERS}, a run directory with a trained policy.pt "
-                                  f"(fluidrl train writes one) or a policy file{' or empty' if key == 'opponent' else ''}, "
-                                  f"got {name!r}")
+                raise ConfigError(f"{key} must be one of {CONTROLLERS}, a shipped controller ({', '.join(shipped())}), a run "
+                                  "directory with a trained policy.pt (fluidrl train writes one) or a policy file"
+                                  f"{' or empty' if key == 'opponent' else ''}, got {name!r}")
         _check(1 <= self.episodes <= 256, "episodes", "in [1, 256]", self.episodes)
         _check(self.seed >= 0, "seed", ">= 0 (episode k starts from seed + k)", self.seed)
         _check(self.record_every >= 1, "record_every", ">= 1", self.record_every)
@@ -249,6 +255,34 @@ def bench_config(cfg_bench: Any) -> BenchConfig:
             names ``bench.<key>``.
     """
     return to_typed(BenchConfig, cfg_bench, "bench")
+
+
+PLUGIN_EXTRAS = {"hydra/launcher/ray": "ray", "hydra/launcher/submitit_local": "slurm",
+                 "hydra/launcher/submitit_slurm": "slurm", "hydra/sweeper/optuna": "sweep"}
+"""The configs of Hydra's plugins that conf/ chooses (launchers, a sweeper), and the extra of
+pyproject.toml that installs each: without it, composing one fails for want of its config."""
+
+
+def installed(module: str) -> bool:
+    """Whether an optional dependency can be imported (without importing it)."""
+    import importlib.util
+
+    return importlib.util.find_spec(module) is not None
+
+
+def check_installed(module: str, key: str, what: str, extra: str, instead: str) -> None:
+    """Refuse a choice whose optional dependency is not installed (``fluidrl[<extra>]`` brings it).
+
+    Args:
+        module: The module the choice imports (``ray``).
+        key: The choice, for the message (``ray_workers=2``).
+        what: What the choice does with it (``sample on Ray actors``).
+        extra: The extra of pyproject.toml that installs it.
+        instead: The choice that needs nothing more.
+    """
+    if not installed(module):
+        raise ConfigError(f"{key} needs {module} to {what}, and it is not installed: pip install 'fluidrl[{extra}]', "
+                          f"or {instead}")
 
 
 def check_dump_dir(solver: SolverConfig) -> None:

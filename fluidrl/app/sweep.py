@@ -13,7 +13,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from fluidrl.app.configs import CONFIG_MODULE, override_value, to_typed
+from fluidrl.app.configs import CONFIG_MODULE, override_value, run_config, to_typed
 from fluidrl.app.runs import Results, check_run_dir, job_overrides, recorded
 from fluidrl.app.scene import scene_common_reward
 from fluidrl.app.train import TASK_METRIC, run_train, train_job
@@ -23,8 +23,9 @@ from fluidrl.sweep.config import SweepConfig
 SWEEP_ROOT = "outputs/sweeps"
 """Where a sweep's directory goes (``outputs/sweeps/<sweep.name>``) unless hydra.sweep.dir is given."""
 
-RESULTS = Results(())
-"""A job's directory holding a finished result is skipped, not refused (:func:`run_sweep_job`)."""
+RESULTS = Results(own=("result.json", "trainer.pt"))
+"""A job's directory holding its own result is skipped or run again, one holding its checkpoint
+resumed (:func:`run_sweep_job`); another command's results there are refused."""
 
 SWEEP_KEYS_NOT_IN_NAME = ("solver.threads", "torch_threads", "progress", "hydra.sweep.dir", "hydra/launcher",
                           "hydra.launcher", "sweep.name", "sweep.top", "sweep.eval_episodes", "sweep.eval_seed",
@@ -140,7 +141,7 @@ def sweep_job(cfg: DictConfig):
 def check_sweep(cfg: DictConfig, directory: Path, key: str = "hydra.sweep.dir"):
     """Everything a job of ``fluidrl sweep`` checks before it runs: :func:`sweep_job` and its directory."""
     job = sweep_job(cfg)
-    check_run_dir(key, directory, RESULTS, overwrite=False)
+    check_run_dir(key, directory, RESULTS, run_config(cfg).overwrite)
     return job
 
 
@@ -166,8 +167,9 @@ def run_sweep_job(cfg: DictConfig, output_dir: str | Path) -> float:
     of stopping the sweep; returns the objective (an adaptive sweeper's value; NaN if none).
 
     A directory holding this job's finished result is skipped; one holding a killed run's
-    checkpoint (no result) resumes it; one holding a failed result runs again, the old result kept
-    as ``result.<n>.json``. A finished result of another job there is refused.
+    checkpoint (no result) resumes it; one holding a failed result, or a ``result.json`` that is no
+    result record (said in one line), runs again, the old file kept as ``result.<n>.json``. A
+    finished result of another job there is refused.
     """
     import os
 
@@ -179,9 +181,13 @@ def run_sweep_job(cfg: DictConfig, output_dir: str | Path) -> float:
         print(f"{out}: finished before, skipped")
         return previous.objective
     job = _without_sweep(cfg)
-    if read_result(out) is not None:
+    if (out / RESULT_FILE).is_file():
+        unreadable = read_result(out) is None
         n = sum(1 for _ in out.glob("result.*.json"))
         os.replace(out / RESULT_FILE, out / f"result.{n}.json")
+        if unreadable:
+            print(f"{out}: its result.json is no result record (kept as result.{n}.json): the job counts as "
+                  "unfinished and runs again")
         job.overwrite = True
     elif (out / "trainer.pt").exists():
         print(f"{out}: a stopped run's checkpoint, resumed")
