@@ -1,13 +1,15 @@
-"""Regenerate the README's figures: ``python docs/media/make_figures.py`` (from the repository root,
-in the environment where fluidrl is installed; about 20 s).
+"""Regenerate the README's figures: ``python docs/media/make_figures.py [name ...]`` (from the
+repository root, in the environment where fluidrl is installed; about 20 s a controller).
 
-It runs ``fluidrl play`` on the shipped learned balance controller (``controller=balance_smoke_ball``:
-the default ``fluidrl train``'s, on its 80 x 48 training grid; seed 0, one episode of 10 s, MP4 at
-25 frames/s) into a temporary run directory, then writes beside this file
+For each shipped learned controller (``fluidrl/controllers/``; all of them by default) it runs
+``fluidrl play controller=<name>`` on its training grid, on the first test episode (seed 10^6, an
+episode no choice saw; 10 s, MP4 at 25 frames/s) into a temporary run directory, then writes
+beside this file
 
-- ``balance_smoke_ball.mp4``: the MP4 ``fluidrl play`` wrote, as it is;
-- ``balance_smoke_ball.gif``: the same frames at half size (2 x 2 pixel means) and every third
-  frame (8.3 frames/s, still 10 s), looping; under 1 MB.
+- ``<name>.png``: four frames of that episode side by side, at 2.5, 5, 7.5 and 10 s;
+- for ``balance_smoke_ball`` also ``balance_smoke_ball.mp4`` (the MP4 ``fluidrl play`` wrote, as
+  it is) and ``balance_smoke_ball.gif`` (the same frames at half size, 2 x 2 pixel means, every
+  third frame: 8.3 frames/s, still 10 s, looping; under 1 MB).
 """
 
 from __future__ import annotations
@@ -25,11 +27,12 @@ import numpy as np
 from fluidrl.atomic import atomic_path
 
 HERE = Path(__file__).resolve().parent
-SCENE = "balance_smoke_ball"
-PLAY = ["play", f"controller={SCENE}", "episodes=1", "seed=0", "record=false", "video=true",
-        "video_fps=25"]
-EVERY = 3          # keep every third frame of the MP4
+ANIMATED = "balance_smoke_ball"
+TEST_SEED = 1000000
+PLAY = ["play", "episodes=1", f"seed={TEST_SEED}", "record=false", "video=true", "video_fps=25"]
+EVERY = 3          # keep every third frame of the MP4 in the GIF
 FPS = 25
+STRIP_S = (2.5, 5.0, 7.5, 10.0)
 
 
 def _fluidrl() -> str:
@@ -47,16 +50,41 @@ def _half(frame: np.ndarray) -> np.ndarray:
     return f.reshape(h // 2, 2, w // 2, 2, 3).mean(axis=(1, 3)).round().astype(np.uint8)
 
 
-def main() -> None:
+def strip(frames: list[np.ndarray], times: tuple[float, ...], fps: int) -> np.ndarray:
+    """The frames at ``times`` (s) side by side, 4 white pixels between them."""
+    picked = [frames[min(len(frames) - 1, round(t * fps))] for t in times]
+    h = max(f.shape[0] for f in picked)
+    gap = np.full((h, 4, 3), 255, np.uint8)
+    cols = []
+    for f in picked:
+        cols += [np.pad(f[:, :, :3], ((0, h - f.shape[0]), (0, 0), (0, 0)), constant_values=255), gap]
+    return np.concatenate(cols[:-1], axis=1)
+
+
+def figures(name: str) -> list[Path]:
     with tempfile.TemporaryDirectory() as tmp:
-        subprocess.run([_fluidrl(), *PLAY, f"hydra.run.dir={tmp}"], check=True)
+        subprocess.run([_fluidrl(), *PLAY, f"controller={name}", f"hydra.run.dir={tmp}"], check=True)
         mp4 = Path(tmp) / "play.mp4"
-        frames = [_half(f) for k, f in enumerate(imageio.get_reader(mp4)) if k % EVERY == 0]
-        shutil.copyfile(mp4, HERE / f"{SCENE}.mp4")
-    gif = HERE / f"{SCENE}.gif"
-    with atomic_path(gif, keep_suffix=True) as tmp_gif:
-        iio.imwrite(tmp_gif, np.stack(frames), duration=round(1000 * EVERY / FPS), loop=0)
-    print(f"{gif} ({len(frames)} frames, {gif.stat().st_size / 1e6:.2f} MB); {HERE / f'{SCENE}.mp4'}")
+        frames = list(imageio.get_reader(mp4))
+        out = [HERE / f"{name}.png"]
+        with atomic_path(out[0], keep_suffix=True) as tmp_png:
+            iio.imwrite(tmp_png, strip(frames, STRIP_S, FPS))
+        if name == ANIMATED:
+            shutil.copyfile(mp4, HERE / f"{name}.mp4")
+            gif = HERE / f"{name}.gif"
+            with atomic_path(gif, keep_suffix=True) as tmp_gif:
+                iio.imwrite(tmp_gif, np.stack([_half(f) for k, f in enumerate(frames) if k % EVERY == 0]),
+                            duration=round(1000 * EVERY / FPS), loop=0)
+            out += [HERE / f"{name}.mp4", gif]
+    return out
+
+
+def main() -> None:
+    from fluidrl.controllers import shipped
+
+    for name in sys.argv[1:] or shipped():
+        for path in figures(name):
+            print(f"{path} ({path.stat().st_size / 1e6:.2f} MB)")
 
 
 if __name__ == "__main__":
