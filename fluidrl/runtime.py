@@ -17,8 +17,6 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
-WAIT_POLICIES = ("ACTIVE", "PASSIVE")
-
 # a user's own OMP_WAIT_POLICY wins
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 

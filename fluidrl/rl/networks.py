@@ -180,9 +180,6 @@ class Policy(nn.Module):
         """theta of the TRPO step: (theta_E, theta_MLP, log-std) or (theta_MLP, log-std)."""
         return (self.encoder_parameters() if update_encoder else []) + self.head_parameters()
 
-    def decoder_parameters(self) -> list[nn.Parameter]:
-        return [*self.autoencoder.decoder_fc.parameters(), *self.autoencoder.decoder_conv.parameters()] if self.uses_field else []
-
     # -- forward -------------------------------------------------------------------------------
     def compress(self, obs: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         """The observation as the networks read it (what a rollout stores): the field pooled as

@@ -56,7 +56,6 @@ from fluidrl.solver.spec import Box, FlowSpec
 
 PADS = 7
 """Pads on the ceiling, one per note Do Re Mi Fa Sol La Ti (Section 5.3)."""
-NOTE_NAMES = ("Do", "Re", "Mi", "Fa", "Sol", "La", "Ti")
 
 
 @dataclass

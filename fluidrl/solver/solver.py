@@ -863,17 +863,6 @@ class BatchSolver:
         py = (self.face_weight_y[:, :nyv, :] * self.v[:, :nyv, :]).sum(axis=(1, 2))
         return np.stack([px, py], axis=1) * self.dx**2
 
-    def body_energy(self) -> np.ndarray:
-        """(B,) body kinetic energy plus its potential energy above y = 0 under the net weight
-        (gravity minus buoyancy), J per m of depth at unit fluid density."""
-        body = self.flow.body
-        if body is None:
-            return np.zeros(self.batch)
-        m = body.density_ratio * body.area
-        v = self.body_state[:, 3:5]
-        ke = 0.5 * m * (v**2).sum(axis=1) + 0.5 * m * body.inertia_per_mass * self.body_state[:, 5] ** 2
-        return ke + (m - body.area) * self.config.gravity * self.body_state[:, 1]
-
     def effective_body_energy(self) -> np.ndarray:
         """(B,) body energy in the masses the coupled solve uses (the per-axis effective masses
         of the last solve): kinetic plus the net weight's potential above y = 0, J per m of depth
