@@ -10,6 +10,7 @@ import torch
 
 from fluidrl.rl.trpo import (
     TrpoBatch,
+    TrpoSettings,
     conjugate_gradient,
     fisher_vector_product,
     gae,
@@ -115,13 +116,13 @@ def _cubic_problem(delta_steps: int):
 
 def test_line_search_rejects_a_step_that_breaks_the_kl_bound() -> None:
     theta, dist, batch = _cubic_problem(1)
-    st = trpo_step(dist, [theta], batch, 0.01, cg_iters=5, cg_damping=0.0, fisher_index=torch.arange(64),
-                   line_search_steps=1, line_search_shrink=0.5, adaptive=True, delta_min=1e-4, delta_max=1.0)
+    st = trpo_step(dist, [theta], batch, 0.01, TrpoSettings(cg_iters=5, cg_damping=0.0, line_search_steps=1,
+                   line_search_shrink=0.5, adaptive_kl=True, delta_min=1e-4, delta_max=1.0), fisher_index=torch.arange(64))
     assert not st.accepted and float(theta.detach()) == 0.0  # old parameters kept
     assert st.next_delta < 0.01                               # and the trust region shrinks
     theta, dist, batch = _cubic_problem(20)
-    st = trpo_step(dist, [theta], batch, 0.01, cg_iters=5, cg_damping=0.0, fisher_index=torch.arange(64),
-                   line_search_steps=20, line_search_shrink=0.5, adaptive=False, delta_min=1e-4, delta_max=1.0)
+    st = trpo_step(dist, [theta], batch, 0.01, TrpoSettings(cg_iters=5, cg_damping=0.0, line_search_steps=20,
+                   line_search_shrink=0.5, adaptive_kl=False, delta_min=1e-4, delta_max=1.0), fisher_index=torch.arange(64))
     assert st.accepted and st.backtracks > 0 and st.kl <= 0.01 and float(theta.detach()) > 0.0
     mean = float((theta + 100 * theta**3).detach())
     assert st.kl == pytest.approx(0.5 * mean**2, rel=1e-9)   # KL of unit Gaussians is half the squared shift
@@ -139,8 +140,8 @@ def test_surrogate_is_taken_against_the_sampling_distribution_and_the_kl_from_th
     batch = TrpoBatch(actions, adv, mean_s, ls_s)
     drift = float(gaussian_kl(mean_s, ls_s, mean_c, ls_c).mean())
     delta = drift / 4                       # the sampling distribution lies outside the trust region
-    st = trpo_step(dist, params, batch, delta, cg_iters=10, cg_damping=0.1, fisher_index=torch.arange(7),
-                   line_search_steps=10, line_search_shrink=0.8, adaptive=False, delta_min=1e-4, delta_max=1.0)
+    st = trpo_step(dist, params, batch, delta, TrpoSettings(cg_iters=10, cg_damping=0.1, line_search_steps=10,
+                   line_search_shrink=0.8, adaptive_kl=False, delta_min=1e-4, delta_max=1.0), fisher_index=torch.arange(7))
     ratio = torch.exp(gaussian_log_prob(actions, mean_c, ls_c) - gaussian_log_prob(actions, mean_s, ls_s))
     assert drift > 1e-3 and st.kl_before == pytest.approx(drift, rel=1e-9)
     assert st.surrogate_before == pytest.approx(float((ratio * adv).mean()), rel=1e-9)
@@ -179,10 +180,10 @@ def _shift_problem(adv_held: float):
 @pytest.mark.parametrize("adv_held", [1.0, -1.0])
 def test_rho_is_measured_on_the_held_out_samples_and_the_step_fitted_on_the_others(adv_held: float) -> None:
     delta = 0.01
-    kwargs = dict(cg_iters=5, cg_damping=0.0, fisher_index=torch.arange(4), line_search_steps=10,
-                  line_search_shrink=0.8, adaptive=True, delta_min=1e-4, delta_max=1.0)
+    settings = TrpoSettings(cg_iters=5, cg_damping=0.0, line_search_steps=10, line_search_shrink=0.8, adaptive_kl=True,
+                            delta_min=1e-4, delta_max=1.0)
     theta, dist, batch, held = _shift_problem(adv_held)
-    st = trpo_step(dist, [theta], batch, delta, holdout=held, **kwargs)
+    st = trpo_step(dist, [theta], batch, delta, settings, fisher_index=torch.arange(4), holdout=held)
     # fitted on samples 0-3 alone: g = 1, F = 1, so the step is sqrt(2 delta) times the line search's share
     t = float(theta.detach())
     assert st.accepted and t == pytest.approx(math.sqrt(2 * delta) * 0.8 ** st.backtracks, rel=1e-9)
@@ -194,5 +195,20 @@ def test_rho_is_measured_on_the_held_out_samples_and_the_step_fitted_on_the_othe
     assert (st.next_delta >= delta) if adv_held > 0 else (st.next_delta < delta)
     # without the holdout the two halves cancel (adv_held = -1) and no step is taken
     theta, dist, batch, _ = _shift_problem(adv_held)
-    st = trpo_step(dist, [theta], batch, delta, **kwargs)
+    st = trpo_step(dist, [theta], batch, delta, settings, fisher_index=torch.arange(4))
     assert st.accepted == (adv_held > 0)
+
+
+def test_the_step_settings_are_the_algo_configs_own() -> None:
+    """``TrpoSettings.of`` copies AlgoConfig's fields of the same names, so a run steps with the
+    numbers its config states."""
+    from dataclasses import fields, replace
+
+    from fluidrl.rl.config import AlgoConfig
+
+    algo = replace(AlgoConfig(), cg_iters=7, cg_damping=0.3, line_search_steps=4, line_search_shrink=0.6,
+                   adaptive_kl=True, delta_min=2e-3, delta_max=0.2)
+    settings = TrpoSettings.of(algo)
+    assert {f.name: getattr(settings, f.name) for f in fields(TrpoSettings)} == {
+        "cg_iters": 7, "cg_damping": 0.3, "line_search_steps": 4, "line_search_shrink": 0.6, "adaptive_kl": True,
+        "delta_min": 2e-3, "delta_max": 0.2}

@@ -25,7 +25,7 @@ from fluidrl.rl.checkpoint import check_meta, load, save_atomic
 from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
 from fluidrl.rl.networks import Policy, RunningNorm
 from fluidrl.rl.rollout import Rollout, collect
-from fluidrl.rl.trpo import TrpoBatch, gae, gaussian_kl, trpo_step
+from fluidrl.rl.trpo import TrpoBatch, TrpoSettings, gae, gaussian_kl, trpo_step
 
 TRAIN_SEED_OFFSET = 2**31
 """Training episodes start from seeds >= 2^31; evaluation seeds are below (disjoint)."""
@@ -314,10 +314,8 @@ class Trainer:
             fit = torch.arange(n) if holdout is None else torch.nonzero(~holdout).flatten()
             m = max(1, int(round(algo.fisher_subsample * len(fit))))
             fisher_index = fit[torch.randperm(len(fit), generator=self.generator)[:m]]
-            st = trpo_step(dist, params, batch, self.delta, cg_iters=algo.cg_iters, cg_damping=algo.cg_damping,
-                           fisher_index=fisher_index, line_search_steps=algo.line_search_steps,
-                           line_search_shrink=algo.line_search_shrink, adaptive=algo.adaptive_kl,
-                           delta_min=algo.delta_min, delta_max=algo.delta_max, holdout=holdout)
+            st = trpo_step(dist, params, batch, self.delta, TrpoSettings.of(algo), fisher_index=fisher_index,
+                           holdout=holdout)
             self.delta = st.next_delta
             if not (math.isfinite(st.kl_before) and all(bool(torch.isfinite(p).all()) for p in params)):
                 raise TrainingDiverged(f"iteration {i + 1}: the KL of the policy to the sampling one is {st.kl_before} "

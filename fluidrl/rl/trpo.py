@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 import torch
@@ -162,6 +162,30 @@ class TrpoBatch:
     """(B, A)"""
 
 
+@dataclass(frozen=True)
+class TrpoSettings:
+    """The step's numerics, named as in :class:`~fluidrl.rl.config.AlgoConfig` (:meth:`of` takes them from it)."""
+
+    cg_iters: int
+    """Conjugate-gradient iterations for the search direction F^-1 g."""
+    cg_damping: float
+    """lambda of the damped Fisher-vector products (F + lambda I) v."""
+    line_search_steps: int
+    """Backtracking steps at the most before the step is rejected."""
+    line_search_shrink: float
+    """The share of the step each backtrack keeps."""
+    adaptive_kl: bool
+    """Adapt delta by rho (:func:`trust_region_update`); false keeps it."""
+    delta_min: float
+    delta_max: float
+    """The adapted delta's bounds."""
+
+    @classmethod
+    def of(cls, algo) -> TrpoSettings:
+        """The settings of an ``AlgoConfig`` (or anything with these fields)."""
+        return cls(**{f.name: getattr(algo, f.name) for f in fields(cls)})
+
+
 @dataclass
 class TrpoStats:
     surrogate_before: float
@@ -182,9 +206,8 @@ class TrpoStats:
 
 
 def trpo_step(dist: Callable[[torch.Tensor | None], tuple[torch.Tensor, torch.Tensor]], params: list[torch.Tensor],
-              batch: TrpoBatch, delta: float, *, cg_iters: int, cg_damping: float, fisher_index: torch.Tensor,
-              line_search_steps: int, line_search_shrink: float, adaptive: bool, delta_min: float,
-              delta_max: float, holdout: torch.Tensor | None = None) -> TrpoStats:
+              batch: TrpoBatch, delta: float, settings: TrpoSettings, *, fisher_index: torch.Tensor,
+              holdout: torch.Tensor | None = None) -> TrpoStats:
     """One TRPO update of ``params`` in place.
 
     Args:
@@ -193,6 +216,7 @@ def trpo_step(dist: Callable[[torch.Tensor | None], tuple[torch.Tensor, torch.Te
         params: theta, the parameters updated.
         batch: samples, advantages and the sampling distribution.
         delta: the KL bound of this step.
+        settings: conjugate gradient, line search and the trust region's adaptation.
         fisher_index: the samples on which Fisher-vector products are taken.
         holdout: (B,) bool, samples the step is not fitted on (its gradient and line search use
             the others); the adaptive rule's rho is measured on them. None: fit on all, and rho
@@ -235,9 +259,9 @@ def trpo_step(dist: Callable[[torch.Tensor | None], tuple[torch.Tensor, torch.Te
 
     # 2. search direction s = F^-1 g by conjugate gradient on Fisher-vector products
     def fvp(v: torch.Tensor) -> torch.Tensor:
-        return fisher_vector_product(lambda: dist(fisher_index), params, v, cg_damping)
+        return fisher_vector_product(lambda: dist(fisher_index), params, v, settings.cg_damping)
 
-    s = conjugate_gradient(fvp, g, cg_iters)
+    s = conjugate_gradient(fvp, g, settings.cg_iters)
     sFs = float(s @ fvp(s))
     theta0 = flat_params(params)
     if not np.isfinite(sFs) or sFs <= 0.0 or not torch.isfinite(g).all():
@@ -248,14 +272,14 @@ def trpo_step(dist: Callable[[torch.Tensor | None], tuple[torch.Tensor, torch.Te
     predicted = float(g @ step)
     accepted, backtracks, surr, kl, hold = False, 0, surr0, kl0, hold0
     frac = 1.0
-    for backtracks in range(line_search_steps):
+    for backtracks in range(settings.line_search_steps):
         set_flat_params(params, theta0 + frac * step)
         surr_t, kl_t, hold_t = evaluate(False)
         surr_t, kl_t = float(surr_t), float(kl_t)
         if np.isfinite(surr_t) and np.isfinite(kl_t) and kl_t <= delta and surr_t > surr0:
             accepted, surr, kl, hold = True, surr_t, kl_t, None if hold_t is None else float(hold_t)
             break
-        frac *= line_search_shrink
+        frac *= settings.line_search_shrink
     if not accepted:
         set_flat_params(params, theta0)
 
@@ -267,8 +291,8 @@ def trpo_step(dist: Callable[[torch.Tensor | None], tuple[torch.Tensor, torch.Te
         actual, linear = (hold - hold0) if accepted else 0.0, frac * float(g_hold @ step)
     rho = actual / linear if (accepted and linear > 0.0) else 0.0
     next_delta = delta
-    if adaptive:
+    if settings.adaptive_kl:
         next_delta = trust_region_update(delta, rho, at_boundary=accepted and backtracks == 0,
-                                         delta_min=delta_min, delta_max=delta_max)
+                                         delta_min=settings.delta_min, delta_max=settings.delta_max)
     return TrpoStats(surr0, surr, predicted * (frac if accepted else 0.0), kl, kl_before, accepted, backtracks, delta,
                      next_delta, float(rho), float(frac * step.norm()) if accepted else 0.0, entropy)
