@@ -61,7 +61,6 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     from fluidrl.rl.curves import plot_learning_curve
     from fluidrl.rl.trainer import Trainer
     from fluidrl.scenes import build_scene
-    from fluidrl.rl.checkpoint import save_atomic
     from fluidrl.scenes.env import FluidVectorEnv, SelfPlayVectorEnv
 
     threads = set_threads(ThreadPolicy(solver.threads, train.torch_threads))
@@ -74,10 +73,6 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
            else FluidVectorEnv(build_scene(scene, reward, solver, batch=algo.trajectories)))
     horizon = algo.horizon or scene.steps
     metric = TASK_METRIC.get(scene.kind, "return")
-    evaluator = _evaluator(train, scene, eval_reward or reward, solver, out, snapshot=lambda path: save_atomic(
-        # written at the sampled policy's evaluation: an opponent plays it as trained (sampled actions)
-        {"meta": {**trainer.meta, "mode": "sampled", "iteration": trainer.iteration},
-         "state_dict": trainer.policy.state_dict()}, path))
     start = _next_iteration(out) if train.resume else 0
     field_writer = _field_writer(train, algo, scene, solver, out, start) if train.save_fields else None
     rrd = "train.rrd" if not train.resume else f"train_from_{start:05d}.rrd"
@@ -90,9 +85,11 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
 
         sample = RaySampler(functools.partial(_vector_env, scene, reward, solver), algo.trajectories, train.ray_workers,
                             train.ray_address, threads=max(1, solver.threads))
-    trainer = Trainer(env, policy, algo, train, out, horizon, evaluate=evaluator,
-                      meta={**run_meta(scene, solver), "seed": train.seed}, logger=logger, field_writer=field_writer,
-                      sample=sample, task_metric=metric, lower_is_better=metric in LOWER_IS_BETTER)
+    trainer = Trainer(env, policy, algo, train, out, horizon, meta={**run_meta(scene, solver), "seed": train.seed},
+                      logger=logger, field_writer=field_writer, sample=sample, task_metric=metric,
+                      lower_is_better=metric in LOWER_IS_BETTER)
+    # the evaluator keeps a ball game's evaluated policies through the trainer, so it comes second
+    trainer.evaluate = _evaluator(train, scene, eval_reward or reward, solver, out, snapshot=trainer.save_policy)
     if train.resume:
         trainer.restore(out)
     elif train.pretrain:
@@ -173,7 +170,8 @@ def _evaluator(train: TrainConfig, scene, eval_reward, solver, out: Path, snapsh
     ``train.eval_episodes`` from ``train.eval_seed``; test: ``train.test_episodes`` from
     ``train.test_seed``) scored on ``eval_reward``, episode 0 recorded; a ball game also plays
     head to head against the scripted player and keeps each sampled-mode policy through
-    ``snapshot(path)`` (``policies/policy_<k>.pt``, for ``fluidrl play opponent=...``)."""
+    ``snapshot(path)`` (``policies/policy_<k>.pt``, for ``fluidrl play opponent=...``: it plays
+    as trained, sampled actions)."""
     from fluidrl.log.rerun_log import RerunLogger
     from fluidrl.scenes import build_scene
     from fluidrl.scenes.evaluate import evaluate

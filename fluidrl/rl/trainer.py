@@ -178,9 +178,13 @@ class Trainer:
                 "history": self.history, "ae_buffer": self.ae_buffer, "best": self.best, "test": self.test_result}
 
     def save(self) -> None:
-        save_atomic({"meta": {**self.meta, "mode": "sampled", "iteration": self.iteration},
-                     "state_dict": self.policy.state_dict()}, self.out / "policy.pt")
+        self.save_policy(self.out / "policy.pt")
         save_atomic(self.state(), self.out / "trainer.pt")
+
+    def save_policy(self, path: Path) -> None:
+        """The policy as it is now, as a policy file that acts as trained (sampled actions)."""
+        save_atomic({"meta": {**self.meta, "mode": "sampled", "iteration": self.iteration},
+                     "state_dict": self.policy.state_dict()}, path)
 
     def restore(self, run_dir: Path) -> None:
         """Continue from ``run_dir/trainer.pt``; refused in one line if it does not fit this config."""
