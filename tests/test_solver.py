@@ -391,3 +391,17 @@ def test_stage_timers_account_for_the_step():
     assert (before > 0.0).all()
     sim.reset_members([0])   # restarting an episode leaves the timers alone
     np.testing.assert_array_equal(sim.stage_seconds()["step"], before)
+
+
+def test_the_kernel_cache_is_seen_once_the_step_kernels_are_compiled() -> None:
+    """``step_kernel_cached`` (which decides whether a command says it is compiling) finds both
+    step kernels once this test process warmed them (the ``warm_kernels`` fixture), and reads
+    the cache directory that numba's dispatcher reports."""
+    from pathlib import Path
+
+    from fluidrl.solver import step_kernel_cached
+    from fluidrl.solver.kernels import step
+
+    assert step_kernel_cached(False) and step_kernel_cached(True)
+    for kernel in (step.step_smoke_batch, step.step_liquid_batch):
+        assert Path(kernel.stats.cache_path).is_dir()

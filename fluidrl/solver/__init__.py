@@ -45,10 +45,17 @@ def step_kernel_cached(liquid: bool) -> bool:
     """Whether the kernel cache holds the step kernel of a flow kind (a liquid's or the other's):
     where it does not, the first step compiles it (a minute or two on 2 cores, once per machine
     and kernel source; the cache lives under ``FLUIDRL_CACHE_DIR``, default ``~/.cache/fluidrl``)."""
+    import sys
+
     from fluidrl.solver.kernels import step
 
     kernel = step.step_liquid_batch if liquid else step.step_smoke_batch
-    return os.path.exists(kernel._cache._cache_file._index_path)
+    # numba offers no call that asks its cache for a kernel without compiling it. What it makes
+    # public is the dispatcher's cache directory (``stats.cache_path``) and, in its caching notes,
+    # that the directory holds one index file (.nbi) per function; the index is named after the
+    # function, its line and the Python version (<module>.<name>-<line>.py<XY>.nbi)
+    version = f"py{sys.version_info.major}{sys.version_info.minor}"
+    return any(Path(kernel.stats.cache_path).glob(f"*.{kernel.__name__}-*.{version}*.nbi"))
 
 
 from fluidrl.solver.config import (
