@@ -344,3 +344,60 @@ def test_fluidrl_train_of_every_scene_composes_and_passes_its_checks(scene: str)
     GlobalHydra.instance().clear()
     train, algo, policy, sc, reward, solver = app.compose_train([f"scene={scene}"])
     assert sc.name == scene and algo.iterations >= 1
+
+
+def test_every_scene_kind_states_what_callers_look_up_on_its_class() -> None:
+    """The scene protocol: each kind's class is a SceneBase and states its task metric (one of its
+    episode metrics), the metric's direction, its 0/1 metrics, its field's channels, whether it
+    draws frames and, from a config alone, its action's size; no caller keeps a table by kind."""
+    from fluidrl.scenes import SCENE_KINDS, scene_classes
+    from fluidrl.scenes.protocol import SceneBase
+
+    shipped = {app.compose_scene(name)[0].kind: app.compose_scene(name)[0] for name in app.scene.scene_files()}
+    assert set(shipped) == set(SCENE_KINDS)
+    for kind, config in shipped.items():
+        scene_class = scene_classes(kind)[1]
+        assert issubclass(scene_class, SceneBase) and not scene_class.__abstractmethods__
+        assert isinstance(scene_class.task_metric, str) and isinstance(scene_class.lower_is_better, bool)
+        assert all(isinstance(m, str) for m in scene_class.binary_metrics)
+        assert scene_class.field_channels >= 1 and scene_class.n_agents in (1, 2)
+        actions = scene_class.actions(config)
+        assert actions.size == (config.sources if kind == "shallow_water" else 3) and actions.meaning
+        assert "" in scene_class.evaluation_configs(config)
+
+
+def test_a_scene_class_that_leaves_a_class_entry_unset_fails_where_it_is_defined() -> None:
+    from fluidrl.scenes.base import Scene
+
+    with pytest.raises(TypeError, match=r"^scene class \S+\.Forgetful must set task_metric, lower_is_better, binary_metrics "):
+        class Forgetful(Scene):
+            reward_kind = "balance"
+
+    class Base(Scene, abstract=True):   # a base for other scenes may leave them to its subclasses
+        pass
+
+
+def test_checking_a_scene_config_runs_the_scene_and_solver_rules_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``scene_job`` (what each command's pre-check runs) checks the scene's rules and its solver's
+    once each; the reward a controller is scored on is typed from its file alone."""
+    from fluidrl.scenes.protocol import SceneBase
+    from fluidrl.solver import BatchSolver
+
+    calls = {"scene": 0, "solver": 0}
+    scene_rules, solver_rules = SceneBase.check_scene.__func__, BatchSolver.check
+
+    def scene_counted(cls, *args):
+        calls["scene"] += 1
+        return scene_rules(cls, *args)
+
+    def solver_counted(*args):
+        calls["solver"] += 1
+        return solver_rules(*args)
+
+    monkeypatch.setattr(SceneBase, "check_scene", classmethod(scene_counted))
+    monkeypatch.setattr(BatchSolver, "check", staticmethod(solver_counted))
+    app.compose_scene("balance_liquid_ball")
+    assert calls == {"scene": 1, "solver": 1}
+    app.scene.scene_common_reward.cache_clear()
+    assert app.scene.scene_common_reward("balance_liquid_ball").kind == "balance"
+    assert calls == {"scene": 1, "solver": 1}

@@ -146,6 +146,34 @@ def test_bad_scene_configs_name_the_key(overrides: list[str], key: str) -> None:
         make_scene(scene, rest)
 
 
+@pytest.mark.parametrize("name", ["balance_smoke_ball", "shallow_water"])
+def test_building_a_scene_checks_its_rules_and_its_solvers_once(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The scene's constructor runs the scene's own rules and its solver's constructor the
+    solver's, each once (``SceneBase.check`` is both, for a command's pre-check)."""
+    from fluidrl.scenes import build_scene
+    from fluidrl.scenes.protocol import SceneBase
+    from fluidrl.solver import BatchSolver
+    from fluidrl.solver.shallow import ShallowWaterSolver
+
+    configs = compose_scene(name, [*FAST, "solver.nx=40", "solver.ny=24"])
+    calls = {"scene": 0, "solver": 0}
+    scene_rules = SceneBase.check_scene.__func__
+
+    def scene_counted(cls, *args):
+        calls["scene"] += 1
+        return scene_rules(cls, *args)
+
+    monkeypatch.setattr(SceneBase, "check_scene", classmethod(scene_counted))
+    for solver_class in (BatchSolver, ShallowWaterSolver):
+        def solver_counted(*args, _rules=solver_class.check):
+            calls["solver"] += 1
+            return _rules(*args)
+
+        monkeypatch.setattr(solver_class, "check", staticmethod(solver_counted))
+    build_scene(*configs, batch=1)
+    assert calls == {"scene": 1, "solver": 1}
+
+
 # ------------------------------------------------------------------------------------------------
 # interfaces
 # ------------------------------------------------------------------------------------------------

@@ -75,8 +75,8 @@ def learn_runner(bench: BenchConfig):
     reward of the training's evaluations)."""
     from fluidrl.app.play import make_controller
     from fluidrl.app.scene import scene_common_reward
-    from fluidrl.app.train import LOWER_IS_BETTER, TASK_METRIC, run
-    from fluidrl.scenes import build_scene
+    from fluidrl.app.train import run
+    from fluidrl.scenes import build_scene, scene_classes
     from fluidrl.scenes.evaluate import evaluate
 
     def train_seed(seed: int, run_dir: Path) -> Path:
@@ -98,9 +98,8 @@ def learn_runner(bench: BenchConfig):
         players = [make_controller(name, sc, train.test_seed)] * sc.n_agents
         return {k: list(v) for k, v in evaluate(sc, players, seed=train.test_seed).summary.items()}
 
-    scene = learn_recipe(bench, bench.learn_seeds[0])[3]
-    metric = TASK_METRIC.get(scene.kind, "return")
-    return train_seed, metric, metric in LOWER_IS_BETTER, score
+    scene_class = scene_classes(learn_recipe(bench, bench.learn_seeds[0])[3].kind)[1]
+    return train_seed, scene_class.task_metric, scene_class.lower_is_better, score
 
 
 def bench_trainings(bench: BenchConfig) -> dict:

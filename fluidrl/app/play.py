@@ -27,10 +27,10 @@ from omegaconf import DictConfig
 
 from fluidrl.app.configs import CONTROLLERS, PLAY_KEYS, PlayConfig, estimate_memory, override_value, run_config, top_level
 from fluidrl.app.runs import Results, check_run_dir, dumps_into, recorded, run_directory
-from fluidrl.app.scene import SHALLOW_KIND, announce_compilation, scene_job
+from fluidrl.app.scene import announce_compilation, scene_job
 from fluidrl.atomic import atomic_path, write_json_atomic
 from fluidrl.log.files import Interrupted
-from fluidrl.scenes import TWO_PLAYER_KINDS
+from fluidrl.scenes import scene_classes
 from fluidrl.solver.config import ConfigError
 
 RESULTS = Results()
@@ -105,7 +105,8 @@ def play_job(cfg: DictConfig):
     scene, reward, solver = scene_job(cfg, ("scene", "reward", "solver", *PLAY_KEYS))
     play = top_level(PlayConfig, cfg)
     play.validate()
-    if play.opponent and scene.kind not in TWO_PLAYER_KINDS:
+    scene_class = scene_classes(scene.kind)[1]
+    if play.opponent and scene_class.n_agents == 1:
         raise ConfigError(f"opponent={play.opponent}: scene {scene.name} has one player; opponent sets a ball game's right "
                           "player (leave it empty)")
     run_config(cfg)
@@ -113,8 +114,8 @@ def play_job(cfg: DictConfig):
         if getattr(play, key) not in (*CONTROLLERS, ""):
             check_controller(getattr(play, key), scene, solver, key)
     extra = {}
-    if play.video and scene.kind == SHALLOW_KIND:
-        raise ConfigError("video=true draws 2D frames; scene.kind=shallow_water is recorded in play.rrd only (video=false)")
+    if play.video and not scene_class.draws_frames:
+        raise ConfigError(f"video=true draws 2D frames; scene.kind={scene.kind} is recorded in play.rrd only (video=false)")
     if play.video:
         # the frames of episode 0 are kept until the MP4 is written: FRAME_SCALE^2 RGB pixels a cell
         from fluidrl.scenes.render import FRAME_SCALE

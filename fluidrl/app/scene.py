@@ -14,16 +14,13 @@ from fluidrl.scenes import SCENE_KINDS, scene_classes
 from fluidrl.scenes.rewards import REWARDS
 from fluidrl.solver.config import ConfigError
 
-SHALLOW_KIND = "shallow_water"
-"""The 3D scene kind: its own solver (fluidrl.solver.shallow), no 2D video frames."""
-
 
 def scene_job(cfg: DictConfig, sections: tuple[str, ...] = ("scene", "reward", "solver")):
     """Typed (scene, reward, solver) configs from a composed config with those sections.
 
     The scene and reward schemas are chosen by their ``kind``; the scene's class then checks every
-    rule between the three (``check``: geometry against the domain, the reward's kind, what its
-    solver needs) without building anything.
+    rule between the three (``check``: its config against the domain, the reward's kind, what the
+    scene and its solver need) without building anything.
 
     Raises:
         ConfigError: any key unknown, mistyped or out of range (one line naming it).
@@ -31,18 +28,20 @@ def scene_job(cfg: DictConfig, sections: tuple[str, ...] = ("scene", "reward", "
     refuse_unknown_sections(cfg, sections)
     solver = solver_config(cfg.solver)
     kind = cfg.scene.get("kind", None)
-    if kind not in SCENE_KINDS:
-        raise ConfigError(f"scene.kind must be one of {tuple(SCENE_KINDS)}, got {kind!r}")
+    scene_class = scene_classes(kind)[1]   # refuses an unknown kind
     scene = _scene_config(kind, cfg.scene)
-    rkind = cfg.reward.get("kind", None)
-    if rkind not in REWARDS:
-        raise ConfigError(f"reward.kind must be one of {tuple(REWARDS)}, got {rkind!r}")
-    reward = to_typed(REWARDS[rkind], cfg.reward, "reward")
-    if hasattr(scene, "body"):
-        scene.body.validate("scene.body")
-    scene_classes(kind)[1].check(scene, reward, solver)
+    reward = reward_config(cfg.reward)
+    scene_class.check(scene, reward, solver)
     check_dump_dir(solver)
     return scene, reward, solver
+
+
+def reward_config(cfg_reward: Any):
+    """The reward section typed by the schema of its ``kind`` (``fluidrl.scenes.rewards.REWARDS``)."""
+    kind = cfg_reward.get("kind", None)
+    if kind not in REWARDS:
+        raise ConfigError(f"reward.kind must be one of {tuple(REWARDS)}, got {kind!r}")
+    return to_typed(REWARDS[kind], cfg_reward, "reward")
 
 
 def _scene_config(kind: str, cfg_scene: Any):
@@ -85,8 +84,13 @@ def scene_files() -> set[str]:
 def scene_common_reward(name: str):
     """The reward every controller of a scene is scored on: the scene's reward file (its paper
     table's weights), whatever the training weights (Section 5.5's rescaled reward); None for a
-    scene that is not a shipped one."""
-    return compose_scene(name)[1] if name in scene_files() else None
+    scene that is not a shipped one. Only the reward section is typed: the scene it is scored on
+    is the caller's, checked there."""
+    if name not in scene_files():
+        return None
+    reward = reward_config(compose("play", [f"scene={name}"]).reward)
+    reward.validate()
+    return reward
 
 
 def make_scene(scene: str, overrides: tuple[str, ...] | list[str] = (), batch: int = 1):
@@ -125,9 +129,8 @@ def make_parallel_env(scene: str = "ballgame_winwin", overrides: tuple[str, ...]
 
 
 def announce_compilation(scene) -> None:
-    """Say so before a 2D scene's first step compiles the solver's kernels (the first run on a machine)."""
-    from fluidrl.solver import step_kernel_cached
-
-    if scene.kind != SHALLOW_KIND and not step_kernel_cached(scene.fluid == "liquid"):
+    """Say so before a scene's first step compiles the solver's kernels (the first run on a
+    machine): where its class says they are not cached (``kernels_cached``)."""
+    if not scene_classes(scene.kind)[1].kernels_cached(scene):
         print("compiling the solver's kernels for this kind of scene: first run only (1-2 minutes on 2 cores), "
               "then cached", flush=True)

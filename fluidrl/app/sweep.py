@@ -16,7 +16,8 @@ from omegaconf import DictConfig, OmegaConf
 from fluidrl.app.configs import CONFIG_MODULE, override_value, run_config, to_typed
 from fluidrl.app.runs import Results, check_run_dir, job_overrides, recorded
 from fluidrl.app.scene import scene_common_reward
-from fluidrl.app.train import TASK_METRIC, run_train, train_job
+from fluidrl.app.train import run_train, train_job
+from fluidrl.scenes import scene_classes
 from fluidrl.solver.config import ConfigError
 from fluidrl.sweep.config import SweepConfig
 
@@ -243,7 +244,7 @@ def run_sweep_summary(sweep_dir: str | Path, cfg_sweep: Any = None) -> dict:
         # evaluated here with all cores, and a blow-up dumped into the job's own directory
         solver = dataclasses.replace(solver, threads=0, blowup=dataclasses.replace(solver.blowup, dump_dir=str(d)))
         candidates.append(Candidate(d.name, d, setting, train.seed, scene, scene_common_reward(scene.name) or reward,
-                                    solver, TASK_METRIC.get(scene.kind, "return")))
+                                    solver, scene_classes(scene.kind)[1].task_metric))
         row["seed"] = train.seed
     # the sweep section of the last multirun into this directory (Hydra writes multirun.yaml)
     sweep = SweepConfig()

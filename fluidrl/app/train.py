@@ -25,7 +25,7 @@ import dataclasses
 import gc
 import json
 import math
-from dataclasses import asdict, replace
+from dataclasses import asdict
 from pathlib import Path
 
 from omegaconf import DictConfig
@@ -34,19 +34,14 @@ from fluidrl.app.configs import check_installed, compose, estimate_memory, run_c
 from fluidrl.app.play import run_meta
 from fluidrl.app.runs import (Results, check_not_in_use, check_run_dir, dumps_into, job_overrides, recorded,
                               run_directory)
-from fluidrl.app.scene import SHALLOW_KIND, announce_compilation, scene_common_reward, scene_job
+from fluidrl.app.scene import announce_compilation, scene_common_reward, scene_job
 from fluidrl.atomic import write_json_atomic
 from fluidrl.log.files import Interrupted
 from fluidrl.rl.config import AlgoConfig, PolicyConfig, TrainConfig
 from fluidrl.runtime import ThreadPolicy, machine, set_threads
-from fluidrl.scenes import TWO_PLAYER_KINDS, scene_classes
-from fluidrl.scenes.env import ACTION_SPACE
+from fluidrl.scenes import scene_classes
 from fluidrl.solver.config import ConfigError
 
-TASK_METRIC = {"balance": "distance", "music": "hit_share", "winwin": "crossings", "zerosum": "steps",
-               "shallow_water": "success"}
-"""The metric the progress bar and the curve show, and ``best.pt`` is chosen by, per scene kind."""
-LOWER_IS_BETTER = {"distance"}
 TRAIN_KEYS = tuple(f.name for f in dataclasses.fields(TrainConfig))
 RESULTS = Results(continue_hint="resume={dir} to continue it, ")
 
@@ -66,13 +61,14 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
     threads = set_threads(ThreadPolicy(solver.threads, train.torch_threads))
     out = Path(train.resume) if train.resume else Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    two_player = scene.kind in TWO_PLAYER_KINDS
+    scene_class = scene_classes(scene.kind)[1]
+    two_player = scene_class.n_agents == 2
     announce_compilation(scene)
     # a ball game's T trajectories are both players of T / 2 games (one network, mirrored rows)
     env = (SelfPlayVectorEnv(build_scene(scene, reward, solver, batch=algo.trajectories // 2)) if two_player
            else FluidVectorEnv(build_scene(scene, reward, solver, batch=algo.trajectories)))
     horizon = algo.horizon or scene.steps
-    metric = TASK_METRIC.get(scene.kind, "return")
+    metric = scene_class.task_metric
     start = _next_iteration(out) if train.resume else 0
     field_writer = _field_writer(train, algo, scene, solver, out, start) if train.save_fields else None
     rrd = "train.rrd" if not train.resume else f"train_from_{start:05d}.rrd"
@@ -87,7 +83,7 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
                             train.ray_address, threads=max(1, solver.threads))
     trainer = Trainer(env, policy, algo, train, out, horizon, meta={**run_meta(scene, solver), "seed": train.seed},
                       logger=logger, field_writer=field_writer, sample=sample, task_metric=metric,
-                      lower_is_better=metric in LOWER_IS_BETTER)
+                      lower_is_better=scene_class.lower_is_better)
     # the evaluator keeps a ball game's evaluated policies through the trainer, so it comes second
     trainer.evaluate = _evaluator(train, scene, eval_reward or reward, solver, out, snapshot=trainer.save_policy)
     if train.resume:
@@ -178,10 +174,11 @@ def _evaluator(train: TrainConfig, scene, eval_reward, solver, out: Path, snapsh
     from fluidrl.scenes.record import log_scene_frame
     from fluidrl.scenes.scripted import scripted_controller
 
-    two_player = scene.kind in TWO_PLAYER_KINDS
+    scene_class = scene_classes(scene.kind)[1]
+    two_player = scene_class.n_agents == 2
     eval_scenes: dict[int, dict[str, object]] = {}   # episodes -> prefix -> batched scene
-    # music trains on its fixed sheets of common random numbers and is scored on fresh sheets
-    fresh = replace(scene, fixed_sheet=False) if getattr(scene, "fixed_sheet", False) else scene
+    # "": what the evaluation reports and records (music: fresh sheets, its fixed ones under sheet_)
+    configs = scene_class.evaluation_configs(scene)
 
     def recorded_evaluation(sc_eval, controllers, iteration: int, mode: str, split: str, seed: int):
         """The protocol's episodes, episode 0 recorded to episodes/eval_<k>_<mode>.rrd (the test's
@@ -206,9 +203,8 @@ def _evaluator(train: TrainConfig, scene, eval_reward, solver, out: Path, snapsh
                           else (train.test_episodes, train.test_seed))
         scenes = eval_scenes.setdefault(episodes, {})   # a batch is reset from each evaluation's seeds
         if not scenes:
-            scenes[""] = build_scene(fresh, eval_reward, solver, batch=episodes)
-            if fresh is not scene:
-                scenes["sheet_"] = build_scene(scene, eval_reward, solver, batch=episodes)
+            scenes.update({prefix: build_scene(config, eval_reward, solver, batch=episodes)
+                           for prefix, config in configs.items()})
             if two_player:
                 scenes["h2h_"] = build_scene(scene, eval_reward, solver, batch=episodes)
         if two_player and mode == "sampled" and split == "validation":
@@ -307,26 +303,28 @@ def train_job(cfg: DictConfig):
     policy.validate()
     algo = to_typed(AlgoConfig, cfg.algo, "algo")
     algo.validate()
-    if scene.kind in TWO_PLAYER_KINDS:
+    scene_class = scene_classes(scene.kind)[1]
+    if scene_class.n_agents == 2:
         # both players of T / 2 games are the T trajectories (fluidrl.scenes.env.SelfPlayVectorEnv)
         if algo.trajectories % 2:
             raise ConfigError(f"algo.trajectories: an even number for a ball game (both players of T / 2 games), "
                               f"got {algo.trajectories}")
         if train.ray_workers:
             raise ConfigError(f"ray_workers: 0 for a ball game (self-play samples locally), got {train.ray_workers}")
-    n_act = scene.sources if scene.kind == SHALLOW_KIND else ACTION_SPACE.shape[0]
-    what = "source depths" if scene.kind == SHALLOW_KIND else "track, tilt, on/off"
-    if policy.mean_init and len(policy.mean_init) != n_act:
-        raise ConfigError(f"policy.mean_init: empty or {n_act} values ({what}), got {list(policy.mean_init)}")
-    if len(policy.log_std_init) not in (1, n_act):
-        raise ConfigError(f"policy.log_std_init: one value or {n_act} ({what}), got {list(policy.log_std_init)}")
+    actions = scene_class.actions(scene)
+    if policy.mean_init and len(policy.mean_init) != actions.size:
+        raise ConfigError(f"policy.mean_init: empty or {actions.size} values ({actions.meaning}), got "
+                          f"{list(policy.mean_init)}")
+    if len(policy.log_std_init) not in (1, actions.size):
+        raise ConfigError(f"policy.log_std_init: one value or {actions.size} ({actions.meaning}), got "
+                          f"{list(policy.log_std_init)}")
     if policy.encoder != "none" and scene.observation != "field":
         raise ConfigError(f"policy.encoder={policy.encoder} needs scene.observation=field (or policy=mlp)")
     if train.ray_workers:
         check_installed("ray", f"ray_workers={train.ray_workers}", "sample on Ray actors", "ray",
                         "ray_workers=0 samples in this process")
     # the sampled fields' shape: what the policy observes, and what fields.h5 holds
-    field_shape = (scene_classes(scene.kind)[1].field_channels, solver.ny, solver.nx)
+    field_shape = (scene_class.field_channels, solver.ny, solver.nx)
     if train.save_fields and scene.observation != "field":
         raise ConfigError(f"save_fields=true: scene.observation={scene.observation} samples no fields (set "
                           "scene.observation=field, or save_fields=false)")

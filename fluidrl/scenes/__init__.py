@@ -1,8 +1,11 @@
 """The paper's scenes (Section 5: the 2D ones and the 3D shallow-water one): configs, batched episodes, rewards, gymnasium/PettingZoo views.
 
 ``SCENE_KINDS`` maps a scene config's ``kind`` to its config schema and scene class (imported on
-first use, so that listing them loads no solver). ``build_scene`` makes the scene from typed
-configs; ``fluidrl.app.make_env`` composes a named ``conf/scene/*.yaml`` and wraps it.
+first use, so that listing them loads no solver); every scene class implements the scene protocol
+(``fluidrl.scenes.protocol.SceneBase``), whose class-level entries (the task metric, its direction,
+the 0/1 metrics, the action's size, the drawing, the number of players) are what a caller looks up
+by kind, from ``scene_classes(kind)``. ``build_scene`` makes the scene from typed configs;
+``fluidrl.app.make_env`` composes a named ``conf/scene/*.yaml`` and wraps it.
 """
 
 from __future__ import annotations
@@ -18,9 +21,6 @@ SCENE_KINDS = {
     "music": ("fluidrl.scenes.music", "MusicConfig", "MusicScene"),
     "shallow_water": ("fluidrl.scenes.shallow_water", "ShallowWaterConfig", "ShallowWaterScene"),
 }
-
-TWO_PLAYER_KINDS = ("winwin", "zerosum")
-"""The ball games: two players, one network on mirrored observations (Section 5.2)."""
 
 SCENE_NAMES = {
     "balance_smoke_ball": "BalanceSmokeBall",
@@ -38,7 +38,11 @@ SCENE_NAMES = {
 
 
 def scene_classes(kind: str):
-    """(config class, scene class) of a scene kind."""
+    """(config class, scene class) of a scene kind.
+
+    Raises:
+        ConfigError: ``kind`` is none of ``SCENE_KINDS`` (naming ``scene.kind``).
+    """
     if kind not in SCENE_KINDS:
         from fluidrl.solver.config import ConfigError
 

@@ -44,6 +44,10 @@ class BalanceConfig(SceneConfig):
 
 class BalanceScene(Scene):
     reward_kind = "balance"
+    task_metric = "distance"
+    """The mean distance of the body to the target over the episode, m."""
+    lower_is_better = True
+    binary_metrics = ("success",)
 
     def __init__(self, config: BalanceConfig, reward, solver, batch: int = 1):
         super().__init__(config, reward, solver, batch)

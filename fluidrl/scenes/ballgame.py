@@ -203,7 +203,7 @@ def _pd(target, pos, rate, wn, zeta, limit, target_rate=0.0):
     return np.clip(acc / limit, -1.0, 1.0)
 
 
-class BallGameScene(TwoPlayerScene):
+class BallGameScene(TwoPlayerScene, abstract=True):
     """What both games share: the board, the side of the ball, crossings, serving from either side."""
 
     def __init__(self, config: BallGameConfig, reward, solver, batch: int = 1):
@@ -279,6 +279,10 @@ class WinWinScene(BallGameScene):
     """The cooperative game, Eq. 6 (see the module docstring)."""
 
     reward_kind = "winwin"
+    task_metric = "crossings"
+    """Times the ball crossed the board in an episode."""
+    lower_is_better = False
+    binary_metrics = ("server", "fell")
 
     def __init__(self, config: WinWinConfig, reward, solver, batch: int = 1):
         super().__init__(config, reward, solver, batch)
@@ -332,6 +336,10 @@ class ZeroSumScene(BallGameScene):
     """The competitive game, Eq. 7 (see the module docstring)."""
 
     reward_kind = "zerosum"
+    task_metric = "steps"
+    """The rally's length in steps."""
+    lower_is_better = False
+    binary_metrics = ("server", "won", "lost", "draw", "server_won")
 
     def __init__(self, config: ZeroSumConfig, reward, solver, batch: int = 1):
         super().__init__(config, reward, solver, batch)

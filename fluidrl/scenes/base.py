@@ -1,6 +1,6 @@
-"""What every scene shares: the config schema, batched episodes over one BatchSolver, the jets'
-kinematics, contact events, observations (with the mirrored view of a second player), task
-metrics and the evaluation protocol.
+"""What every 2D scene shares (the protocol of every scene is ``fluidrl.scenes.protocol``): the
+config schema, batched episodes over one BatchSolver, the jets' kinematics, contact events,
+observations (with the mirrored view of a second player) and task metrics.
 
 A :class:`Scene` steps B simulations of one task together. Data flows one way: the typed scene
 and reward configs build the :class:`~fluidrl.solver.spec.FlowSpec`, the solver steps it, and the
@@ -20,17 +20,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fluidrl.scenes.jets import JetEntry, JetLimits, JetTrack, advance_jets, resolve_jets
-from fluidrl.solver import BatchSolver, SolverConfig
+from fluidrl.scenes.protocol import MAX_STEPS, UNSEEDED_TAG, Actions, SceneBase, StepResult
+from fluidrl.solver import BatchSolver, SolverConfig, step_kernel_cached
 from fluidrl.solver.config import ConfigError, _check, check_stability
 from fluidrl.solver.spec import SIDES, BodySpec, Boundary, Box, FlowSpec, LiquidSpec
 
+__all__ = ["MAX_STEPS", "UNSEEDED_TAG", "Scene", "SceneConfig", "StepResult", "TwoPlayerScene"]
+
 FLUIDS = ("smoke", "liquid")
-UNSEEDED_TAG = 0x5EED
-"""Entropy tag of the generators of members never reset with a seed (disjoint from int seeds)."""
 OBSERVATIONS = ("field", "low_dim")
-MAX_STEPS = 10**5
-"""An episode's steps at most (``scene.steps``; ``algo.horizon``'s bound too): a rollout holds
-every step of its trajectories (2000 s of simulated time at dt 0.02 s)."""
+JET_ACTIONS = Actions(3, "track, tilt, on/off")
+"""A player's action in a 2D scene: track acceleration, tilt acceleration, on/off (> 0)."""
 
 
 @dataclass
@@ -76,6 +76,8 @@ class SceneConfig:
         self.jets, self._jets_inherited = resolve_jets(self.jet_defaults, self.jets)
 
     def validate(self, width: float, height: float) -> None:
+        # first: the rules below read the body's size
+        self.body.validate("scene.body")
         _check(self.fluid in FLUIDS, "scene.fluid", f"one of {FLUIDS}", self.fluid)
         _check(self.observation in OBSERVATIONS, "scene.observation", f"one of {OBSERVATIONS}", self.observation)
         _check(1 <= self.steps <= MAX_STEPS, "scene.steps", "in [1, 1e5]", self.steps)
@@ -102,23 +104,7 @@ class SceneConfig:
             _check(0.0 < self.liquid_depth < height, "scene.liquid_depth", f"in (0, {height:g}) m", self.liquid_depth)
 
 
-@dataclass
-class StepResult:
-    """One step of B simulations."""
-
-    terms: dict[str, np.ndarray]
-    """Reward terms, each (B, n_agents)."""
-    reward: np.ndarray
-    """(B, n_agents): the sum of the terms."""
-    terminated: np.ndarray
-    """(B,) the task ended (a fall, a point lost, the sheet played): no bootstrapping past it."""
-    truncated: np.ndarray
-    """(B,) the episode reached N steps without terminating: bootstrap from the last state."""
-    events: dict[str, np.ndarray]
-    """(B,) per event name: 1 on the step it happened (contact onsets, crossings, notes)."""
-
-
-class Scene:
+class Scene(SceneBase, abstract=True):
     """B episodes of one task on one batched solver.
 
     Args:
@@ -133,18 +119,16 @@ class Scene:
     holds the fluid and the body.
     """
 
-    n_agents = 1
-    agent_names = ("player",)
-    reward_kind = "balance"
-    action_size = 3
-    """A player's action: track acceleration, tilt acceleration, on/off."""
     field_channels = 2
     """The field observation is (field_channels, ny, nx): the cell-centred velocity (u, v)."""
+    draws_frames = True
 
     def __init__(self, config: SceneConfig, reward, solver: SolverConfig, batch: int = 1):
-        self.flow = self.check(config, reward, solver)
+        # the solver's own rules are its constructor's
+        self.flow = self.check_scene(config, reward, solver)
         self.config, self.reward_weights, self.solver_config = config, reward, solver
         self.batch = batch
+        self.action_size = self.actions(config).size
         self.width, self.height, self.dt = solver.width, solver.height, solver.dt
         self.sim = BatchSolver(solver, self.flow, batch)
         periodic = {"bottom": self.width, "top": self.width} if config.left == "periodic" else {}
@@ -174,31 +158,26 @@ class Scene:
         return self.sim.jet_on
 
     @classmethod
-    def check(cls, config: SceneConfig, reward, solver: SolverConfig) -> FlowSpec:
-        """Every rule the scene and its solver enforce on (scene, reward, solver), without building
-        anything: a command runs this before it makes a run directory.
-
-        Returns:
-            The scene's flow (what the solver would be built from).
-
-        Raises:
-            ConfigError: One line naming the key to change.
-        """
-        config.validate(solver.width, solver.height)
-        _check(reward.kind == cls.reward_kind, "reward.kind", f"{cls.reward_kind!r} for scene kind {config.kind!r} "
-               f"(reward={cls.reward_kind})", reward.kind)
-        reward.validate()
-        if config.fluid == "liquid" and not (solver.buoyancy == "hydrostatic" and solver.pressure.method == "mic0pcg"):
-            # the solver would refuse too, naming its own key; the scene's choice is what to change
-            raise ConfigError("scene.fluid=liquid needs solver=liquid (conf/solver/liquid.yaml: hydrostatic buoyancy, "
-                              "MIC(0)-PCG)")
+    def solver_spec(cls, config: SceneConfig, solver: SolverConfig) -> FlowSpec:
+        """The scene's flow, its fastest jet or initial body speed within the stability limit."""
         flow = cls.flow_spec(config, solver)
-        BatchSolver.check(solver, flow)
         speeds = [(f"scene.jets[{k}].speed", jet.speed) for k, jet in enumerate(config.jets)]
         speeds.append(("scene.init_speed", config.init_speed))
         source, speed = max(speeds, key=lambda s: s[1])
         check_stability(solver, speed, source)
         return flow
+
+    @classmethod
+    def check_solver(cls, solver: SolverConfig, spec: FlowSpec) -> None:
+        BatchSolver.check(solver, spec)
+
+    @classmethod
+    def actions(cls, config: SceneConfig) -> Actions:
+        return JET_ACTIONS
+
+    @classmethod
+    def kernels_cached(cls, config: SceneConfig) -> bool:
+        return step_kernel_cached(config.fluid == "liquid")
 
     # ------------------------------------------------------------------------------------------
     # geometry: subclasses add obstacles and task state
@@ -287,10 +266,6 @@ class Scene:
         updates the task state, the events dict (adds its own) and the metric accumulators."""
         raise NotImplementedError
 
-    def markers(self, b: int) -> dict[str, np.ndarray]:
-        """Points (N, 2) in m to draw for member b (targets, the pad to hit); none by default."""
-        return {}
-
     def scripted_action(self, agent: int = 0) -> np.ndarray:
         """The scripted baseline's (B, 3) action for a player, in its own frame."""
         raise NotImplementedError(f"scene kind {self.config.kind!r} has no scripted controller")
@@ -315,14 +290,6 @@ class Scene:
 
     def feature_size(self) -> int:
         return 7 + 4 * len(self.own_jets(0)) + self.task_features(0).shape[1]
-
-    def observation_shapes(self) -> dict[str, tuple[int, ...]]:
-        """One player's observation shapes, without the batch axis (see :meth:`observe`)."""
-        shapes = {}
-        if self.config.observation == "field":
-            shapes["field"] = (self.field_channels, self.sim.ny, self.sim.nx)
-        shapes["features"] = (self.feature_size(),)
-        return shapes
 
     def idle_action(self) -> np.ndarray:
         """(3,) a player's action that holds its jet still and off."""
@@ -350,8 +317,14 @@ class Scene:
         """A player's (B, len(own_jets), 3) action in its frame, as world-frame per-jet actions."""
         return action
 
+    def draw(self, log, member: int = 0) -> None:
+        """The solver's frame, the static solids and the markers (``fluidrl.scenes.record``)."""
+        from fluidrl.scenes.record import log_flow_frame
 
-class TwoPlayerScene(Scene):
+        log_flow_frame(log, self, member)
+
+
+class TwoPlayerScene(Scene, abstract=True):
     """A ball game: player 0 (left) and player 1 (right) each control one jet; player 1 sees and
     acts in the scene mirrored about x = W / 2, so that one network serves both (Section 5.2).
 

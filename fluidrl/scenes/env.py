@@ -2,11 +2,13 @@
 ``VectorEnv`` (B simulations in one batched solver call per step), and, for the two-player ball
 games, a PettingZoo ``ParallelEnv`` (``fluidrl.scenes.multi``).
 
-What a scene gives these views (the 2D :class:`~fluidrl.scenes.base.Scene` and the 3D
-:class:`~fluidrl.scenes.shallow_water.ShallowWaterScene` alike): ``batch``, ``dt``,
-``n_agents``, ``action_size``, ``reset(members, seeds)``, ``step(world_action) -> StepResult``
-(reward terms, terminated/truncated, events), ``observe(agent)``, ``observation_shapes()``,
-``idle_action()``, ``episode_metrics(b)``, ``joint_action`` and ``to_world_action``.
+A scene is any :class:`~fluidrl.scenes.protocol.SceneBase` (the 2D
+:class:`~fluidrl.scenes.base.Scene` and the 3D
+:class:`~fluidrl.scenes.shallow_water.ShallowWaterScene` alike); these views use its ``batch``,
+``dt``, ``n_agents``, ``action_size``, ``reset(members, seeds)``, ``step(world_action) ->
+StepResult`` (reward terms, terminated/truncated, events), ``observe(agent)``,
+``observation_shapes()``, ``idle_action()``, ``episode_metrics(b)``, ``joint_action`` and
+``to_world_action``.
 
 A controller, here and in ``fluidrl play``, is a callable ``(obs, scene, agent) -> (B, A)``: the
 player's observation (a dict of (B, ...) arrays), the scene (scripted controllers read its
@@ -27,37 +29,34 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-from fluidrl.scenes.base import Scene
+from fluidrl.scenes.protocol import SceneBase
 
-Controller = Callable[[dict, Scene, int], np.ndarray]
+Controller = Callable[[dict, SceneBase, int], np.ndarray]
 
 
-def observation_space(scene: Scene) -> spaces.Dict:
+def observation_space(scene: SceneBase) -> spaces.Dict:
     """One player's observation space (shapes without the batch axis), float32."""
     return spaces.Dict({k: spaces.Box(-np.inf, np.inf, shape, np.float32)
                         for k, shape in scene.observation_shapes().items()})
 
 
-ACTION_SPACE = spaces.Box(-1.0, 1.0, (3,), np.float32)
-"""One player's action in a 2D scene: track acceleration, tilt acceleration, on/off (> 0), each in [-1, 1]."""
-
-
-def action_space(scene: Scene) -> spaces.Box:
-    """One player's action space: ``scene.action_size`` values in [-1, 1] (ACTION_SPACE in 2D)."""
+def action_space(scene: SceneBase) -> spaces.Box:
+    """One player's action space: ``scene.action_size`` values in [-1, 1] (``scene.actions(config)``
+    says what they are)."""
     return spaces.Box(-1.0, 1.0, (scene.action_size,), np.float32)
 
 
 def random_controller(seed: int | None = None) -> Controller:
-    """Uniform actions in [-1, 1]^3 from its own generator."""
+    """Uniform actions in [-1, 1]^A from its own generator."""
     rng = np.random.default_rng(seed)
 
-    def act(obs: dict, scene: Scene, agent: int) -> np.ndarray:
+    def act(obs: dict, scene: SceneBase, agent: int) -> np.ndarray:
         return rng.uniform(-1.0, 1.0, (scene.batch, scene.action_size))
 
     return act
 
 
-def idle_controller(obs: dict, scene: Scene, agent: int) -> np.ndarray:
+def idle_controller(obs: dict, scene: SceneBase, agent: int) -> np.ndarray:
     """The scene's idle action (2D: jet off and still; shallow water: the rest depth)."""
     return np.tile(scene.idle_action(), (scene.batch, 1))
 
@@ -94,7 +93,7 @@ def check_action(action, batch: int | None, size: int = 3) -> np.ndarray:
 class _Stepper:
     """Shared by the single and vector views: the learner's player, the opponent, metrics."""
 
-    def __init__(self, scene: Scene, opponent: Controller | None):
+    def __init__(self, scene: SceneBase, opponent: Controller | None):
         self.scene = scene
         if scene.n_agents == 2 and opponent is None:
             from fluidrl.scenes.scripted import scripted_controller
@@ -131,9 +130,12 @@ class FluidEnv(gym.Env):
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": 50}
 
-    def __init__(self, scene: Scene, opponent: Controller | None = None, render_mode: str | None = None):
+    def __init__(self, scene: SceneBase, opponent: Controller | None = None, render_mode: str | None = None):
         if scene.batch != 1:
             raise ValueError(f"FluidEnv steps one simulation; the scene has batch {scene.batch} (use FluidVectorEnv)")
+        if render_mode == "rgb_array" and not scene.draws_frames:
+            raise ValueError(f"render_mode='rgb_array': {type(scene).__name__} draws no RGB frames (its recording "
+                             "draws it: fluidrl.scenes.record.log_scene_frame)")
         self.scene = scene
         self._stepper = _Stepper(scene, opponent)
         self.observation_space = observation_space(scene)
@@ -187,13 +189,13 @@ class FluidVectorEnv(VectorEnv):
     on. ``final_obs`` and ``final_info`` are given once, on the step it ended, and the observation
     returned for it is its own; its later steps' rewards and flags mean nothing.
 
-    ``last_result``: the scene's :class:`~fluidrl.scenes.base.StepResult` of the last step (every
+    ``last_result``: the scene's :class:`~fluidrl.scenes.protocol.StepResult` of the last step (every
     player's reward terms, the events), for a caller that draws the steps.
     """
 
     metadata: ClassVar[dict] = {"render_modes": [], "autoreset_mode": AutoresetMode.SAME_STEP}
 
-    def __init__(self, scene: Scene, opponent: Controller | None = None, autoreset: bool = True):
+    def __init__(self, scene: SceneBase, opponent: Controller | None = None, autoreset: bool = True):
         self.scene = scene
         self._stepper = _Stepper(scene, opponent)
         self.autoreset = autoreset
@@ -263,7 +265,7 @@ class SelfPlayVectorEnv(VectorEnv):
 
     metadata: ClassVar[dict] = {"render_modes": [], "autoreset_mode": AutoresetMode.SAME_STEP}
 
-    def __init__(self, scene: Scene):
+    def __init__(self, scene: SceneBase):
         if scene.n_agents != 2:
             raise ValueError(f"SelfPlayVectorEnv needs a two-player scene, got {type(scene).__name__}")
         self.scene = scene

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import special
 
-from fluidrl.scenes.base import Scene
+from fluidrl.scenes.protocol import SceneBase
 from fluidrl.scenes.env import FluidVectorEnv
 
 
@@ -37,10 +37,6 @@ def interval(values, binary: bool = False, level: float = 0.95) -> tuple[float, 
     return m, float(m - half), float(m + half)
 
 
-BINARY_METRICS = ("success", "fell", "won", "lost", "draw", "server", "server_won")
-"""Metrics that are 0/1 per episode (their interval is Wilson's)."""
-
-
 @dataclass
 class Evaluation:
     episodes: list[dict[str, float]]
@@ -55,7 +51,7 @@ class Evaluation:
         return ", ".join(f"{k} {m:.3g} [{lo:.3g}, {hi:.3g}]" for k, (m, lo, hi) in self.summary.items() if k in keys)
 
 
-def evaluate(scene: Scene, controllers: list, seed: int = 0, on_step=None, on_episode=None) -> Evaluation:
+def evaluate(scene: SceneBase, controllers: list, seed: int = 0, on_step=None, on_episode=None) -> Evaluation:
     """Run one episode per batch member from seeds seed, seed + 1, ... until all have ended.
 
     Args:
@@ -63,7 +59,7 @@ def evaluate(scene: Scene, controllers: list, seed: int = 0, on_step=None, on_ep
         controllers: one controller ``(obs, scene, agent) -> (B, scene.action_size)`` per player;
             in a ball game the second is the env's opponent (it sees the mirrored scene).
         on_step: called as ``on_step(scene, result)`` after every step (recording, video), with the
-            scene's :class:`~fluidrl.scenes.base.StepResult` (every player's terms, the events).
+            scene's :class:`~fluidrl.scenes.protocol.StepResult` (every player's terms, the events).
         on_episode: called as ``on_episode(k, metrics)`` when episode k ends (so a caller that is
             interrupted keeps the episodes that finished).
     """
@@ -89,6 +85,6 @@ def evaluate(scene: Scene, controllers: list, seed: int = 0, on_step=None, on_ep
                 on_episode(int(b), metrics[b])
     wall = time.perf_counter() - t0
     episodes = [m for m in metrics if m is not None]
-    summary = {k: interval([e[k] for e in episodes if k in e], binary=k in BINARY_METRICS)
+    summary = {k: interval([e[k] for e in episodes if k in e], binary=k in scene.binary_metrics)
                for k in episodes[0]}
     return Evaluation(episodes=episodes, summary=summary, env_steps_per_s=steps / wall)

@@ -16,7 +16,7 @@ import numpy as np
 from pettingzoo import ParallelEnv
 
 from fluidrl.scenes.base import TwoPlayerScene
-from fluidrl.scenes.env import ACTION_SPACE, observation_space
+from fluidrl.scenes.env import action_space, observation_space
 
 
 class FluidParallelEnv(ParallelEnv):
@@ -40,13 +40,14 @@ class FluidParallelEnv(ParallelEnv):
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": round(1.0 / scene.dt)}
         self._obs_space = observation_space(scene)
+        self._action_space = action_space(scene)
         self._rng = np.random.default_rng()
 
     def observation_space(self, agent: str):
         return self._obs_space
 
     def action_space(self, agent: str):
-        return ACTION_SPACE
+        return self._action_space
 
     def _observations(self) -> dict:
         return {a: {k: v[0] for k, v in self.scene.observe(i).items()} for i, a in enumerate(self.possible_agents)}

@@ -45,7 +45,7 @@ on a periodic axis, and x in [0, W) would put pad 7 far from pad 1, its neighbou
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -179,13 +179,25 @@ class MusicScene(Scene):
     """B episodes of the music ball player (module docstring)."""
 
     reward_kind = "music"
+    task_metric = "hit_share"
+    """The share of the sheet's notes hit on their pad in their window."""
+    lower_is_better = False
+    binary_metrics = ("fell",)
 
     @classmethod
-    def check(cls, config: MusicConfig, reward, solver) -> FlowSpec:
+    def solver_spec(cls, config: MusicConfig, solver) -> FlowSpec:
         _check(config.latest_close() <= config.steps * solver.dt, "scene.notes",
                f"a sheet whose last window closes within the episode ({config.steps} steps of {solver.dt:g} s); "
                "fewer notes, or earlier first_time / shorter spacing: latest t* + t_ac", config.latest_close())
-        return super().check(config, reward, solver)
+        return super().solver_spec(config, solver)
+
+    @classmethod
+    def evaluation_configs(cls, config: MusicConfig) -> dict:
+        """Trained on its fixed sheets (common random numbers), music is scored on fresh ones, and
+        on the fixed ones under ``sheet_``."""
+        if not config.fixed_sheet:
+            return {"": config}
+        return {"": replace(config, fixed_sheet=False), "sheet_": config}
 
     def __init__(self, config: MusicConfig, reward, solver, batch: int = 1):
         super().__init__(config, reward, solver, batch)

@@ -1,5 +1,6 @@
-"""Drawing a scene into a run recording: the solver frame plus what the scene adds (static solids,
-the task's markers, each reward term per player and the step's events).
+"""Drawing a scene into a run recording: what the scene's class draws (``SceneBase.draw``: a 2D
+scene's solver frame, static solids and markers; the shallow-water scene in 3D), then each reward
+term per player and the step's events.
 
 ``RerunLogger`` is re-exported here so that a caller recording scenes needs one import.
 """
@@ -11,16 +12,24 @@ import numpy as np
 from fluidrl.log.rerun_log import RerunLogger
 from fluidrl.solver.record import log_solver_frame
 
-__all__ = ["RerunLogger", "log_scene_frame", "log_shallow_frame"]
+__all__ = ["RerunLogger", "log_flow_frame", "log_scene_frame", "log_shallow_frame"]
 
 
 def log_scene_frame(log: RerunLogger, scene, result, member: int = 0) -> None:
-    """One frame of a scene: the solver frame, static solids, the scene's markers (targets, the
-    pad to hit), each reward term per player (``reward/<player>/<term>``) and the step's events.
-    The shallow-water scene draws in 3D (:func:`log_shallow_frame`)."""
-    if scene.config.kind == "shallow_water":
-        log_shallow_frame(log, scene, result, member)
-        return
+    """One frame of any scene: what it draws (``scene.draw``), each reward term per player
+    (``reward/<player>/<term>``) and the step's events (``events/<name>``)."""
+    scene.draw(log, member)
+    for term, values in result.terms.items():
+        for k, player in enumerate(scene.agent_names):
+            log.scalar(f"reward/{player}/{term}", float(values[member, k]))
+    for name, values in result.events.items():
+        if values[member]:
+            log.scalar(f"events/{name}", 1.0)
+
+
+def log_flow_frame(log: RerunLogger, scene, member: int = 0) -> None:
+    """A 2D scene's state: the solver frame, the static solids and the scene's markers (targets,
+    the pad to hit)."""
     sim = scene.sim
     log_solver_frame(log, sim, member)
     dx, ny = sim.dx, sim.ny
@@ -35,12 +44,6 @@ def log_scene_frame(log: RerunLogger, scene, result, member: int = 0) -> None:
         log.lines("fluid/speed/obstacles", [pix(bx) for bx in boxes], colors=[170, 170, 170])
     for name, pts in scene.markers(member).items():
         log.points(f"fluid/speed/markers/{name}", pix(pts), radii=2.0, colors=[255, 220, 40])
-    for term, values in result.terms.items():
-        for k, player in enumerate(scene.agent_names):
-            log.scalar(f"reward/{player}/{term}", float(values[member, k]))
-    for name, values in result.events.items():
-        if values[member]:
-            log.scalar(f"events/{name}", 1.0)
 
 
 def _grid_triangles(ny: int, nx: int) -> np.ndarray:
@@ -50,11 +53,11 @@ def _grid_triangles(ny: int, nx: int) -> np.ndarray:
     return np.concatenate([np.stack([a, b, d], 1), np.stack([a, d, c], 1)])
 
 
-def log_shallow_frame(log: RerunLogger, scene, result, member: int = 0) -> None:
-    """One 3D frame of the shallow-water scene (x along, y across, z up, m): the terrain (once,
+def log_shallow_frame(log: RerunLogger, scene, member: int = 0) -> None:
+    """The shallow-water scene's state in 3D (x along, y across, z up, m): the terrain (once,
     static) and the water surface as meshes over the cell centres, the ball as a sphere, the
     source regions as boxes on the left wall whose height is the imposed depth, the target as a
-    point, each reward term and the step's events."""
+    point, and the solver's sub-steps of the last env step."""
     sim = scene.sim
     x, y = sim.geometry.cell_centres()
     X, Y = np.meshgrid(x, y)
@@ -82,9 +85,4 @@ def log_shallow_frame(log: RerunLogger, scene, result, member: int = 0) -> None:
     sizes = np.stack([np.full(K, 0.03), np.full(K, dy), depth], 1)
     log.boxes3d("shallow/sources", mins, sizes, colors=[220, 60, 60])
     log.points3d("shallow/target", scene.target[member:member + 1], radii=0.04, colors=[40, 200, 60])
-    for term, values in result.terms.items():
-        log.scalar(f"reward/player/{term}", float(values[member, 0]))
-    for name, values in result.events.items():
-        if values[member]:
-            log.scalar(f"events/{name}", 1.0)
     log.scalar("shallow/substeps", float(scene.substeps[member]))

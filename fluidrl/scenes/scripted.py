@@ -3,13 +3,13 @@ reads the body and the jets directly), the reference a learned controller is mea
 
 from __future__ import annotations
 
-from fluidrl.scenes.base import Scene
+from fluidrl.scenes.protocol import SceneBase
 
 
-def scripted_controller(scene: Scene):
-    """A controller ``(obs, scene, agent) -> (B, 3)`` playing the scene's scripted baseline."""
+def scripted_controller(scene: SceneBase):
+    """A controller ``(obs, scene, agent) -> (B, A)`` playing the scene's scripted baseline."""
 
-    def act(obs: dict, sc: Scene, agent: int):
+    def act(obs: dict, sc: SceneBase, agent: int):
         return sc.scripted_action(agent)
 
     return act

@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fluidrl.scenes.base import MAX_STEPS, StepResult, UNSEEDED_TAG
+from fluidrl.scenes.protocol import MAX_STEPS, UNSEEDED_TAG, Actions, SceneBase, StepResult
 from fluidrl.scenes.rewards import shallow_water_terms
 from fluidrl.solver.config import ConfigError, SolverConfig, _check
 from fluidrl.solver.shallow import ShallowGeometry, ShallowNumerics, ShallowWaterSolver
@@ -147,7 +147,8 @@ class ShallowWaterConfig:
         _check(self.target_box[0] > 0.5 * (width + self.hill_width), "scene.target_box", "in the right basin (x0 > "
                f"the hill's foot {0.5 * (width + self.hill_width):g} m)", self.target_box)
         _check(self.success_tolerance > 0.0, "scene.success_tolerance", "> 0 m", self.success_tolerance)
-        self.numerics.validate()
+        # the numerics are checked as the scheme gets them, with the solver section's g
+        # (ShallowWaterScene.check_solver)
 
 
 def bed_profile(x: np.ndarray, width: float, hill_height: float, hill_width: float) -> np.ndarray:
@@ -165,27 +166,32 @@ def build_geometry(config: ShallowWaterConfig, solver: SolverConfig) -> ShallowG
     return ShallowGeometry(nx, ny, solver.width, solver.height, bed, region, config.sources)
 
 
-class ShallowWaterScene:
-    """B episodes of the shallow-water task (module docstring), behind the same interface as the
-    2D scenes (``fluidrl.scenes.env``): reset, step, observe, reward terms and events, metrics.
+class ShallowWaterScene(SceneBase):
+    """B episodes of the shallow-water task (module docstring), behind the scene protocol
+    (``fluidrl.scenes.protocol``) as the 2D scenes are: reset, step, observe, reward terms and
+    events, metrics.
 
     Per-member state: ``ball_state`` (B, 6) position (x, y, z) and velocity, m and m/s;
     ``target`` (B, 3) (x*, y*, z*), m; the solver holds the water and the source depths.
     """
 
-    n_agents = 1
-    agent_names = ("player",)
     reward_kind = "shallow_water"
+    task_metric = "success"
+    """Crossed x* within success_tolerance of y* (0/1)."""
+    lower_is_better = False
+    binary_metrics = ("success",)
     field_channels = 3
     """The field observation is (field_channels, ny, nx): the depth h and the velocity (u, v)."""
+    draws_frames = False
+    """It draws in 3D, into a recording only (:meth:`draw`)."""
 
     def __init__(self, config: ShallowWaterConfig, reward, solver: SolverConfig, batch: int = 1):
-        self.check(config, reward, solver)
+        # the scheme's own rules are the solver's constructor's
+        numerics = self.check_scene(config, reward, solver)
         self.config, self.reward_weights, self.solver_config = config, reward, solver
         self.batch = batch
         self.width, self.height, self.dt = solver.width, solver.height, solver.dt
-        self.action_size = config.sources
-        numerics = self.numerics(config, solver)
+        self.action_size = self.actions(config).size
         self.geometry = build_geometry(config, solver)
         self.sim = ShallowWaterSolver(self.geometry, numerics, batch, name=config.name, dump_dir=solver.blowup.dump_dir)
         self.g = solver.gravity
@@ -209,12 +215,8 @@ class ShallowWaterScene:
         self._planner_state = None
 
     @classmethod
-    def check(cls, config: ShallowWaterConfig, reward, solver: SolverConfig):
-        """Every rule on (scene, reward, solver), without building anything."""
-        config.validate(solver.width, solver.height)
-        _check(reward.kind == cls.reward_kind, "reward.kind", f"{cls.reward_kind!r} for scene kind {config.kind!r} "
-               f"(reward={cls.reward_kind})", reward.kind)
-        reward.validate()
+    def solver_spec(cls, config: ShallowWaterConfig, solver: SolverConfig) -> ShallowNumerics:
+        """The scheme's numerics, once the grid holds the sources, the hill and the ball and g > 0."""
         _check(solver.nx >= 8 and solver.ny >= 8, "solver.nx", ">= 8 cells on each side (solver.ny too)", solver.nx)
         _check(solver.ny >= config.sources, "solver.ny", f">= scene.sources={config.sources} (a row per source)",
                solver.ny)
@@ -225,8 +227,21 @@ class ShallowWaterScene:
         # the solver's gravity is the scheme's, named by the key that sets it
         _check(solver.gravity > 0.0, "solver.gravity", "> 0 m/s^2 for shallow water (the waves' speed is sqrt(g h))",
                solver.gravity)
-        ShallowWaterSolver.check(cls.numerics(config, solver), solver.nx)
-        return None
+        return cls.numerics(config, solver)
+
+    @classmethod
+    def check_solver(cls, solver: SolverConfig, spec: ShallowNumerics) -> None:
+        ShallowWaterSolver.check(spec, solver.nx)
+
+    @classmethod
+    def actions(cls, config: ShallowWaterConfig) -> Actions:
+        return Actions(config.sources, "source depths")
+
+    @classmethod
+    def kernels_cached(cls, config: ShallowWaterConfig) -> bool:
+        """True: the shallow-water kernels are not among those a command announces compiling
+        (``fluidrl.solver.step_kernel_cached`` knows the 2D step kernels)."""
+        return True
 
     @staticmethod
     def numerics(config: ShallowWaterConfig, solver: SolverConfig) -> ShallowNumerics:
@@ -320,13 +335,6 @@ class ShallowWaterScene:
     def feature_size(self) -> int:
         return 6 + self.config.sources + 3
 
-    def observation_shapes(self) -> dict[str, tuple[int, ...]]:
-        shapes = {}
-        if self.config.observation == "field":
-            shapes["field"] = (self.field_channels, self.sim.ny, self.sim.nx)
-        shapes["features"] = (self.feature_size(),)
-        return shapes
-
     def observe(self, agent: int = 0) -> dict[str, np.ndarray]:
         """``features``: (B, 14) float32: the ball's (x, y, z, v_x, v_y, v_z), m and m/s, the K
         imposed depths, m, the target (x*, y*, z*), m; ``field`` (observation "field"): (B, 3, ny,
@@ -339,14 +347,14 @@ class ShallowWaterScene:
                                          axis=1).astype(np.float32)
         return obs
 
-    def joint_action(self, actions):
-        return np.asarray(actions[0], dtype=np.float64)[:, None, :]
-
-    def to_world_action(self, agent: int, action: np.ndarray) -> np.ndarray:
-        return action
-
     def markers(self, b: int) -> dict[str, np.ndarray]:
         return {"target": self.target[b:b + 1, :2]}
+
+    def draw(self, log, member: int = 0) -> None:
+        """The terrain, the water, the ball, the sources and the target in 3D (``fluidrl.scenes.record``)."""
+        from fluidrl.scenes.record import log_shallow_frame
+
+        log_shallow_frame(log, self, member)
 
     def scripted_action(self, agent: int = 0) -> np.ndarray:
         """The scripted baseline of ``fluidrl.scenes.scripted_shallow``."""
