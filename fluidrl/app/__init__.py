@@ -20,14 +20,14 @@ exists.
 """
 
 from fluidrl.app.bench import bench_job, check_bench, run_bench
-from fluidrl.app.configs import (CONFIG_MODULE, SOLVER_BYTES_PER_CELL, RunConfig, bench_config, body_spec,
-                                 estimate_memory, run_config, solver_config)
+from fluidrl.app.configs import (CONFIG_MODULE, SOLVER_BYTES_PER_CELL, RunConfig, bench_config, estimate_memory,
+                                 run_config, solver_config)
 from fluidrl.app.play import check_play, play_job, play_overrides, run_play
 from fluidrl.app.scene import compose_scene, make_env, make_parallel_env, make_scene, scene_job
 from fluidrl.app.sweep import check_sweep, job_key, run_sweep_job, run_sweep_summary, sweep_job
 from fluidrl.app.train import check_train, compose_train, run_train, train_job
 
-__all__ = ["CONFIG_MODULE", "SOLVER_BYTES_PER_CELL", "RunConfig", "bench_config", "bench_job", "body_spec",
+__all__ = ["CONFIG_MODULE", "SOLVER_BYTES_PER_CELL", "RunConfig", "bench_config", "bench_job",
            "check_bench", "check_play", "check_sweep", "check_train", "compose_scene", "compose_train",
            "estimate_memory", "job_key", "make_env", "make_parallel_env", "make_scene", "play_job", "play_overrides",
            "run_bench", "run_config", "run_play", "run_sweep_job", "run_sweep_summary", "run_train", "scene_job",

@@ -8,8 +8,8 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
-from fluidrl.app.configs import (bench_config, body_spec, check_dump_dir, estimate_memory, first_line,
-                                 refuse_unknown_sections, run_config, solver_config)
+from fluidrl.app.configs import (bench_config, check_dump_dir, estimate_memory, first_line, refuse_unknown_sections,
+                                 run_config, solver_config)
 from fluidrl.app.runs import Results, check_run_dir, dumps_into, recorded, run_directory
 from fluidrl.bench.config import BenchConfig
 from fluidrl.solver.config import ConfigError, SolverConfig, check_stability
@@ -24,9 +24,7 @@ def bench_job(cfg: DictConfig) -> tuple[BenchConfig, SolverConfig]:
         ConfigError: Any section is invalid, or there is a top-level key besides bench and solver.
     """
     refuse_unknown_sections(cfg, ("bench", "solver"))
-    bench, solver = bench_config(cfg.bench), solver_config(cfg.solver)
-    for key in ("ball", "cross"):
-        body_spec(cfg.bench[key], f"bench.{key}")
+    bench, solver = bench_config(cfg.bench), solver_config(cfg.solver)   # BenchConfig checks its bodies
     run_config(cfg)
     check_dump_dir(solver)
     from fluidrl.bench import cases

@@ -230,17 +230,6 @@ def solver_config(cfg_solver: Any) -> SolverConfig:
     return to_typed(SolverConfig, cfg_solver, "solver")
 
 
-def body_spec(cfg_body: Any, key: str) -> BodySpec:
-    """Build a validated :class:`BodySpec` from a ``body`` config section found at ``key``.
-
-    Raises:
-        ConfigError: An unknown key, a wrong type or a value out of range, naming ``<key>.<field>``.
-    """
-    body = to_typed(BodySpec, cfg_body, key)
-    body.validate(key)
-    return body
-
-
 def bench_config(cfg_bench: Any) -> BenchConfig:
     """Build the typed benchmark configuration from the ``bench`` section.
 

@@ -181,14 +181,15 @@ class BatchSolver:
         if flow.liquid is not None:
             # each is a real restriction of the liquid solver, not a preference: gravity must act
             # on the liquid, the trapezoidal split would move a pressure that lives on another
-            # domain each step, and the active set refactors MIC(0) after each change
+            # domain each step, and the active set refactors MIC(0) after each change. A scene's
+            # liquid comes from its fluid, and the solver file that sets all three is the fix
             needs = (("solver.buoyancy", config.buoyancy, "hydrostatic"),
                      ("solver.pressure_split", config.pressure_split, "plain"),
                      ("solver.pressure.method", config.pressure.method, "mic0pcg"))
             for key, got, want in needs:
                 if got != want:
-                    raise ConfigError(f"{key} must be {want!r} for a liquid flow (conf/solver/liquid.yaml sets it), "
-                                      f"got {got!r}")
+                    raise ConfigError(f"scene.fluid=liquid needs solver=liquid (conf/solver/liquid.yaml): {key} must "
+                                      f"be {want!r} for a liquid flow, got {got!r}")
         pcfg = config.pressure
         if pcfg.method == "mgpcg":
             lnx, lny = _multigrid_levels(config.nx, config.ny, pcfg.mg_coarsest_cells, flow.periodic_x, flow.periodic_y)
