@@ -19,7 +19,7 @@ def installed_executable(name: str) -> str:
 
 
 # Modules whose tests never step a 2D solver: they do not wait for the kernels.
-PURE = {"test_configs", "test_corpus", "test_layers", "test_readme", "test_standalone", "test_trpo"}
+PURE = {"test_code_metrics", "test_configs", "test_corpus", "test_layers", "test_readme", "test_standalone", "test_trpo"}
 
 
 def pytest_collection_modifyitems(config, items) -> None:

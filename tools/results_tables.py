@@ -116,20 +116,26 @@ def render(text: str, tables: dict) -> tuple[str, list[str]]:
     return text, changed
 
 
+def update_tables(root: Path, files: dict, check: bool) -> int:
+    """Regenerate the marked tables of ``files`` (file under ``root`` -> table name -> generator),
+    or with ``check`` only say which differ; returns the exit status (1: a table differs)."""
+    stale = []
+    for file, tables in files.items():
+        path = root / file
+        text, changed = render(path.read_text(), tables)
+        stale += [f"{file}: {name}" for name in changed]
+        if changed and not check:
+            path.write_text(text)
+    if stale:
+        print(("differs from its data: " if check else "rewrote: ") + ", ".join(stale))
+    return 1 if stale and check else 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--check", action="store_true", help="exit 1 if a table differs from its data; write nothing")
     args = p.parse_args(argv)
-    stale = []
-    for file, tables in TABLES.items():
-        path = ROOT / file
-        text, changed = render(path.read_text(), tables)
-        stale += [f"{file}: {name}" for name in changed]
-        if changed and not args.check:
-            path.write_text(text)
-    if stale:
-        print(("differs from its data: " if args.check else "rewrote: ") + ", ".join(stale))
-    return 1 if stale and args.check else 0
+    return update_tables(ROOT, TABLES, args.check)
 
 
 if __name__ == "__main__":
