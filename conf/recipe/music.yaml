@@ -1,7 +1,7 @@
 # @package _global_
 # How fluidrl train trains the music ball player (Section 5.3): composed after the groups when this
 # scene is chosen (conf/train.yaml: recipe=${scene}); command-line overrides still win. Budget:
-# docs/games.md. Evaluations play fresh sheets (fluidrl.app.train: scene.fixed_sheet off), and the
+# docs/games.md. Evaluations play fresh sheets (MusicScene.evaluation_configs: scene.fixed_sheet off), and the
 # training sheets as well (eval/sheet_*).
 scene:
   fixed_sheet: true         # Section 5.3's common random numbers: a fixed set of sheets (pads and times) ...
