@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fluidrl.solver.config import JET_MODELS, SIDES, _check
+from fluidrl.solver.config import _check
 from fluidrl.solver.spec import JetSpec
 
 
@@ -61,15 +61,14 @@ class JetTrack:
 
     def validate(self, key: str, along: float) -> None:
         """``along``: the side's length (W for bottom/top, H for left/right), m."""
-        _check(self.side in SIDES, f"{key}.side", f"one of {SIDES}", self.side)
+        # the spout's rules (its side among them, which ``along`` depends on) first, then the track's
+        self.spec().validate(key)
         _check(len(self.track) == 2 and 0.0 <= self.track[0] < self.track[1] <= along, f"{key}.track",
                f"[a, b] with 0 <= a < b <= {along:g} m", self.track)
         _check(self.track[0] <= self.start <= self.track[1], f"{key}.start", f"in the track {self.track} m", self.start)
         _check(0.0 <= self.tilt_max < 90.0, f"{key}.tilt_max", "in [0, 90) degrees", self.tilt_max)
         _check(self.accel_max > 0.0, f"{key}.accel_max", "> 0 m/s^2", self.accel_max)
         _check(self.tilt_accel_max > 0.0, f"{key}.tilt_accel_max", "> 0 degrees/s^2", self.tilt_accel_max)
-        _check(self.model in JET_MODELS, f"{key}.model", f"one of {JET_MODELS}", self.model)
-        self.spec().validate(key)
 
     def spec(self) -> JetSpec:
         """The solver's view of the spout."""
