@@ -8,8 +8,8 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
-from fluidrl.app.configs import (bench_config, body_spec, check_dump_dir, estimate_memory, first_line,
-                                 refuse_unknown_sections, run_config, solver_config)
+from fluidrl.app.configs import (bench_config, check_dump_dir, estimate_memory, first_line, refuse_unknown_sections,
+                                 run_config, solver_config)
 from fluidrl.app.runs import Results, check_run_dir, dumps_into, recorded, run_directory
 from fluidrl.bench.config import BenchConfig
 from fluidrl.solver.config import ConfigError, SolverConfig, check_stability
@@ -24,9 +24,7 @@ def bench_job(cfg: DictConfig) -> tuple[BenchConfig, SolverConfig]:
         ConfigError: Any section is invalid, or there is a top-level key besides bench and solver.
     """
     refuse_unknown_sections(cfg, ("bench", "solver"))
-    bench, solver = bench_config(cfg.bench), solver_config(cfg.solver)
-    for key in ("ball", "cross"):
-        body_spec(cfg.bench[key], f"bench.{key}")
+    bench, solver = bench_config(cfg.bench), solver_config(cfg.solver)   # BenchConfig checks its bodies
     run_config(cfg)
     check_dump_dir(solver)
     from fluidrl.bench import cases
@@ -75,8 +73,8 @@ def learn_runner(bench: BenchConfig):
     reward of the training's evaluations)."""
     from fluidrl.app.play import make_controller
     from fluidrl.app.scene import scene_common_reward
-    from fluidrl.app.train import LOWER_IS_BETTER, TASK_METRIC, run
-    from fluidrl.scenes import build_scene
+    from fluidrl.app.train import run
+    from fluidrl.scenes import build_scene, scene_classes
     from fluidrl.scenes.evaluate import evaluate
 
     def train_seed(seed: int, run_dir: Path) -> Path:
@@ -98,9 +96,8 @@ def learn_runner(bench: BenchConfig):
         players = [make_controller(name, sc, train.test_seed)] * sc.n_agents
         return {k: list(v) for k, v in evaluate(sc, players, seed=train.test_seed).summary.items()}
 
-    scene = learn_recipe(bench, bench.learn_seeds[0])[3]
-    metric = TASK_METRIC.get(scene.kind, "return")
-    return train_seed, metric, metric in LOWER_IS_BETTER, score
+    scene_class = scene_classes(learn_recipe(bench, bench.learn_seeds[0])[3].kind)[1]
+    return train_seed, scene_class.task_metric, scene_class.lower_is_better, score
 
 
 def bench_trainings(bench: BenchConfig) -> dict:

@@ -181,14 +181,15 @@ class BatchSolver:
         if flow.liquid is not None:
             # each is a real restriction of the liquid solver, not a preference: gravity must act
             # on the liquid, the trapezoidal split would move a pressure that lives on another
-            # domain each step, and the active set refactors MIC(0) after each change
+            # domain each step, and the active set refactors MIC(0) after each change. A scene's
+            # liquid comes from its fluid, and the solver file that sets all three is the fix
             needs = (("solver.buoyancy", config.buoyancy, "hydrostatic"),
                      ("solver.pressure_split", config.pressure_split, "plain"),
                      ("solver.pressure.method", config.pressure.method, "mic0pcg"))
             for key, got, want in needs:
                 if got != want:
-                    raise ConfigError(f"{key} must be {want!r} for a liquid flow (conf/solver/liquid.yaml sets it), "
-                                      f"got {got!r}")
+                    raise ConfigError(f"scene.fluid=liquid needs solver=liquid (conf/solver/liquid.yaml): {key} must "
+                                      f"be {want!r} for a liquid flow, got {got!r}")
         pcfg = config.pressure
         if pcfg.method == "mgpcg":
             lnx, lny = _multigrid_levels(config.nx, config.ny, pcfg.mg_coarsest_cells, flow.periodic_x, flow.periodic_y)
@@ -862,17 +863,6 @@ class BatchSolver:
         px = (self.face_weight_x[:, :, :nxu] * self.u[:, :, :nxu]).sum(axis=(1, 2))
         py = (self.face_weight_y[:, :nyv, :] * self.v[:, :nyv, :]).sum(axis=(1, 2))
         return np.stack([px, py], axis=1) * self.dx**2
-
-    def body_energy(self) -> np.ndarray:
-        """(B,) body kinetic energy plus its potential energy above y = 0 under the net weight
-        (gravity minus buoyancy), J per m of depth at unit fluid density."""
-        body = self.flow.body
-        if body is None:
-            return np.zeros(self.batch)
-        m = body.density_ratio * body.area
-        v = self.body_state[:, 3:5]
-        ke = 0.5 * m * (v**2).sum(axis=1) + 0.5 * m * body.inertia_per_mass * self.body_state[:, 5] ** 2
-        return ke + (m - body.area) * self.config.gravity * self.body_state[:, 1]
 
     def effective_body_energy(self) -> np.ndarray:
         """(B,) body energy in the masses the coupled solve uses (the per-axis effective masses
