@@ -112,14 +112,6 @@ def test_balance_reward_terms_on_constructed_states() -> None:
     np.testing.assert_allclose(spin, [5.0, 5.0 * np.exp(-4.0), 5.0 * np.exp(-1.0)])
     # the maximum of Eq. 5 (+ spin) is the sum of the weights, reached at rest on target, jet off
     assert sum(v[0] for v in balance_terms(w, centre, vel, np.zeros(3), target, np.ones(3), 1.0).values()) == 18.0
-    # a position length l scales the distance: 1 m off c* under l = 0.5 m is exp(-4) of the peak
-    sharp = balance_terms(BalanceReward(length=0.5), centre, vel, on, target)["position"]
-    np.testing.assert_allclose(sharp, [10.0, 10.0 * np.exp(-4.0), 10.0 * np.exp(-4.0)])
-    # p = 1: exp(-|c - c*| / l); 0.1 m off c* costs 1 - exp(-0.1) of the peak, p = 2 only 1 - exp(-0.01)
-    near = np.array([[2.5, 1.5], [2.6, 1.5], [2.5, 1.3]])
-    lap = balance_terms(BalanceReward(power=1.0), near, vel, on, target)["position"]
-    np.testing.assert_allclose(lap, [10.0, 10.0 * np.exp(-0.1), 10.0 * np.exp(-0.2)])
-    np.testing.assert_allclose(balance_terms(w, near, vel, on, target)["position"][1], 10.0 * np.exp(-0.01))
 
 
 # ------------------------------------------------------------------------------------------------

@@ -96,8 +96,49 @@ def seeds_table(scene: str) -> str:
     return "\n".join(rows)
 
 
+SWEEPS = {"balance_smoke_ball": "docs/results/sweep/balance_smoke_ball"}
+"""scene -> the committed directory of its ``fluidrl sweep`` (summary.json, timing.json, each job's metrics)."""
+
+
+def sweep_table(scene: str) -> str:
+    """A sweep's ranked settings, the fresh evaluation of the top ones, the selection and its test."""
+    d = ROOT / SWEEPS[scene]
+    s = json.loads((d / "summary.json").read_text())
+    timing = json.loads((d / "timing.json").read_text()) if (d / "timing.json").is_file() else {}
+    m = s["metric"]
+    rows = [f"| rank | setting | seeds | return, mean over seeds | spread | {m}, mean over seeds | test {m} of each seed |",
+            "| ---: | --- | ---: | ---: | ---: | ---: | --- |"]
+    tests = {}
+    for job in s["jobs"]:
+        csv_path = d / f"job{job['job']}.csv"
+        if csv_path.is_file():
+            import csv
+
+            last = list(csv.DictReader(csv_path.open()))[-1]
+            if last.get(f"test/{m}"):
+                tests.setdefault(job["setting"], []).append((job["seed"], float(last[f"test/{m}"])))
+    for r in s["settings"]:
+        t = ", ".join(f"seed {seed}: {v:.3g}" for seed, v in sorted(tests.get(r["setting"], [])))
+        rows.append(f"| {r['rank']} | {r['setting']} | {r['seeds']} | {r['return_mean']:.4g} | {r['return_spread']:.3g} | "
+                    f"{r[m + '_mean']:.3g} | {t} |")
+    rows += ["", f"| fresh episodes (from seed {s['eval'].split('from seed ')[-1]}) | job | return | {m} |",
+             "| --- | --- | --- | --- |"]
+    rows += [f"| {f['setting']} | {f['job']} | {_cell(f['return'], 4)} | {_cell(f[m])} |" for f in s["fresh"]]
+    best = s["best"]
+    test = s.get("best_test") or {}
+    rows += ["", f"Selected: `{best['setting']}` (job {best['job']}), "
+             + ("distinguishable from the runner-up" if s["distinguishable"] else "not distinguishable from the runner-up")
+             + f" on the fresh episodes; its test ({m}): {_cell(test[m]) if m in test else 'none'}"
+             + (f", {test['success'][0] * 20:.0f}/20 within 0.3 m" if "success" in test else "") + "."]
+    if timing:
+        rows.append(f"Wall time: {timing['wall_s']['total'] / 60:.0f} min for {len(s['jobs'])} jobs ({timing['launcher']}; "
+                    f"{timing['cpu_model']}, {timing['cores']} cores, {timing['date']}).")
+    return "\n".join(rows)
+
+
 TABLES = {"README.md": {"learned": learned_table},
-          "docs/training.md": {"balance_smoke_ball_seeds": lambda: seeds_table("balance_smoke_ball")}}
+          "docs/training.md": {"balance_smoke_ball_seeds": lambda: seeds_table("balance_smoke_ball")},
+          "docs/sweep.md": {"sweep_balance_smoke_ball": lambda: sweep_table("balance_smoke_ball")}}
 """file -> table name -> its generator."""
 
 

@@ -5,9 +5,7 @@ defaults:
   - _self_
 
 kind: balance
-w_c: 10.0          # position term w_c exp(-(|c - c*| / l)^p)
+w_c: 10.0          # position term w_c exp(-|c - c*|^2)
 w_theta_dot: 5.0   # spin term w_theta_dot exp(-|theta_dot - theta_dot*|^2), the cross only
 w_v: 2.0           # velocity term w_v exp(-|v|^2)
 w_e: 1.0           # effort term w_e (1 - delta_jet)
-length: 1.0        # l, m, of the position term: Eq. 5 as written, in SI units
-power: 2.0         # p of the position term: Eq. 5's Gaussian (1: an exponential kernel, a slope at c*)

@@ -17,6 +17,7 @@ from fluidrl.app.configs import CONFIG_MODULE, override_value, run_config, to_ty
 from fluidrl.app.runs import Results, check_run_dir, job_overrides, recorded
 from fluidrl.app.scene import scene_common_reward
 from fluidrl.app.train import run_train, train_job
+from fluidrl.runtime import machine
 from fluidrl.scenes import scene_classes
 from fluidrl.solver.config import ConfigError
 from fluidrl.sweep.config import SweepConfig
@@ -261,6 +262,7 @@ def run_sweep_summary(sweep_dir: str | Path, cfg_sweep: Any = None) -> dict:
         chosen = read_result(sweep_dir / summary["best"]["job"])
         summary["best_test"] = {k[5:]: v for k, v in chosen.metrics.items() if k.startswith("test/")}
     summary["sweep_dir"] = str(sweep_dir)
+    summary["machine"] = machine()
     files = write_summary(sweep_dir, summary, jobs, f"sweep {sweep_dir.name}: {len(candidates)} of {len(jobs)} jobs finished")
     print((sweep_dir / "summary.md").read_text())
     print("files: " + ", ".join(str(p) for p in files.values()))

@@ -25,19 +25,9 @@ class BalanceReward:
     w_e: float = 1.0
     w_theta_dot: float = 5.0
     """Weight of the spin term; used only when the body is a cross."""
-    length: float = 1.0
-    """l, m, and ``power`` p: the position term is w_c exp(-(|c - c*| / l)^p). Eq. 5 as written,
-    in the paper's SI units, is l = 1 m and p = 2: a term within 1 % of its peak over the 0.1 m
-    around c*, so it barely tells a body held 0.1 m off c* from one held on it. p = 1 (not in the
-    paper) keeps the 1/e length and the reach far from c*, and falls by 5 % over those 0.1 m:
-    a slope of w_c / l at c* where p = 2 has none."""
-    power: float = 2.0
-
     def validate(self) -> None:
         for k in ("w_c", "w_v", "w_e", "w_theta_dot"):
             _check(np.isfinite(getattr(self, k)), f"reward.{k}", "a finite number", getattr(self, k))
-        _check(0.01 <= self.length <= 100.0, "reward.length", "in [0.01, 100] m", self.length)
-        _check(self.power in (1.0, 2.0), "reward.power", "1 or 2 (Eq. 5: 2)", self.power)
 
 
 @dataclass
@@ -106,16 +96,15 @@ REWARDS = {"balance": BalanceReward, "winwin": WinWinReward, "zerosum": ZeroSumR
 
 def balance_terms(w: BalanceReward, centre: np.ndarray, velocity: np.ndarray, jet_on: np.ndarray, target: np.ndarray,
                   spin: np.ndarray | None = None, target_spin: float | np.ndarray = 0.0) -> dict[str, np.ndarray]:
-    """Eq. 5, w_c exp(-(|c - c*| / l)^p) + w_v exp(-|v|^2) + w_e (1 - delta_jet) (l = 1 m, p = 2 as
-    the paper writes it), and for the cross w_theta_dot exp(-|theta_dot - theta_dot*|^2).
+    """Eq. 5, w_c exp(-|c - c*|^2) + w_v exp(-|v|^2) + w_e (1 - delta_jet), and for the cross
+    w_theta_dot exp(-|theta_dot - theta_dot*|^2).
 
     Args:
         centre: (B, 2) body centre c, m. velocity: (B, 2) v, m/s. jet_on: (B,) delta_jet in {0, 1}.
         target: (2,) c*, m. spin: (B,) theta_dot in rad/s, or None for a ball (no spin term).
         target_spin: theta_dot*, rad/s: one for all, or (B,) one per member.
     """
-    d2 = ((centre - target) ** 2).sum(axis=1) / w.length**2
-    terms = {"position": w.w_c * np.exp(-(d2 if w.power == 2.0 else np.sqrt(d2))),
+    terms = {"position": w.w_c * np.exp(-((centre - target) ** 2).sum(axis=1)),
              "velocity": w.w_v * np.exp(-(velocity**2).sum(axis=1)),
              "effort": w.w_e * (1.0 - jet_on)}
     if spin is not None:
