@@ -1,7 +1,10 @@
 # @package _global_
-# How fluidrl train trains balance_liquid_cross: balance_smoke_ball's recipe (training weight w_e = 0, the jet
-# started mostly on), not tuned for this scene; command-line overrides win. Evaluations score on
-# the scene's own reward file (Table 2's weights).
+# How fluidrl train trains balance_liquid_cross: balance_smoke_ball's recipe (its training weights from
+# fluidrl sweep, the jet started mostly on) with the spin term at Table 2's ratio to the position
+# term; command-line overrides win. Evaluations score on the scene's own reward file (Table 2's
+# weights) and each target spin's episodes apart (scene.both_spins).
 defaults:
   - balance_smoke_ball
   - _self_
+reward:
+  w_theta_dot: 0.5          # Table 2's w_theta_dot / w_c (5 / 10) at the recipe's w_c = 1
