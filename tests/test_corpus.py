@@ -1,7 +1,8 @@
 """Bad inputs, as a new user types them: each is refused up front with one line naming the key and
 what is allowed, exit status 2, and no run directory.
 
-Each row is (name, command line, the first words of the message after ``fluidrl: ``); ``{tmp}``
+Each row is (name, command line as a shell splits it, the first words of the message after
+``fluidrl: ``); ``{tmp}``
 stands for the test's scratch directory, which holds a finished run of each command, a failed
 run's record, a file, a directory in use, two files that are not policies, a checkpoint without
 the training state and a file of fields of another grid (:func:`_scratch`); ``{shipped}`` for the
@@ -17,6 +18,7 @@ it started ends in one line naming what it kept and how to go on, its traceback 
 from __future__ import annotations
 
 import os
+import shlex
 from pathlib import Path
 
 import pytest
@@ -78,6 +80,22 @@ CORPUS = [
     ("open_floor_under_a_floor_jet", "play scene.bottom=open", "scene.jets[0].side must be a wall side"),
     ("multigrid_on_an_odd_periodic_grid", "play scene.left=periodic scene.right=periodic solver.nx=165 solver.ny=99", "solver.nx, solver.ny: multigrid can only coarsen"),
     ("music_body_too_big_for_the_pads", "play scene=music scene.body.radius=1.3 scene.init_box=[2.4,2.6,1.3,1.31]", "scene.init_box must be below the pads"),
+    # a melody: its notation, its tempo against what the jet can serve, its length against the episode's
+    ("music_melody_unknown_note", "play scene=music 'scene.melody=do re xa'", "scene.melody (note 3) must be a note name: do re mi fa sol la ti (so, si), or C D E F G A B, with an optional :beats (do:2, re:1/2), got 'xa'"),
+    ("music_melody_sharp", """play scene=music 'scene.melody="F# G"'""", "scene.melody (note 1) must be a note name: do re mi fa sol la ti (so, si), or C D E F G A B, with an optional :beats (do:2, re:1/2), got 'F#'"),
+    ("music_melody_flat", "play scene=music scene.melody=Bb", "scene.melody (note 1) must be a note name"),
+    ("music_melody_beat_not_a_number", "play scene=music 'scene.melody=do:1 re:x'", "scene.melody (note 2) must be name:beats with beats a number in (0, 1000] (do:2, re:1/2, mi:1.5), got 're:x'"),
+    ("music_melody_beat_zero", "play scene=music 'scene.melody=do re:0'", "scene.melody (note 2) must be name:beats with beats a number in (0, 1000]"),
+    ("music_melody_beat_empty", "play scene=music 'scene.melody=do: re'", "scene.melody (note 1) must be name:beats with beats a number in (0, 1000]"),
+    ("music_melody_beat_twice", "play scene=music scene.melody=do:1:2", "scene.melody (note 1) must be name:beats with beats a number in (0, 1000]"),
+    ("music_tempo_without_a_melody", "play scene=music scene.tempo=60", "scene.tempo must be 0 without a scene.melody (the random sheets' times are scene.first_time's and scene.spacing's), got 60.0"),
+    ("music_tempo_negative", "play scene=music scene.melody=do scene.tempo=-1", "scene.tempo must be >= 0 beats per minute"),
+    ("music_tempo_inf", "play scene=music scene.melody=do scene.tempo=inf", "scene.tempo must be a finite number"),
+    ("music_tempo_faster_than_the_jet", "play scene=music 'scene.melody=do re mi' scene.tempo=60", "scene.tempo must be <= 20 beats per minute for this melody (or 0, that fastest tempo): its shortest note (1 beat) lasts at least 3 s, the longer of 2 t_ac = 2 s"),
+    ("music_tempo_faster_than_a_half_note", "play scene=music 'scene.melody=do:1/2 re:2 mi' scene.tempo=20", "scene.tempo must be <= 10 beats per minute for this melody (or 0, that fastest tempo): its shortest note (1/2 beat)"),
+    ("music_tempo_overlapping_windows", "play scene=music 'scene.melody=do re' scene.t_ac=2 scene.tempo=20 scene.steps=1000", "scene.tempo must be <= 15 beats per minute for this melody (or 0, that fastest tempo): its shortest note (1 beat) lasts at least 4 s, the longer of 2 t_ac = 4 s"),
+    ("music_melody_past_the_episode", "play scene=music 'scene.melody=do re mi fa sol la ti do'", "scene.melody must be a melody whose last window closes within the episode (500 steps of 0.02 s); scene.steps >= 1175 or fewer notes: its last t* + t_ac, got 23.5"),
+    ("music_slow_melody_past_the_episode", "play scene=music 'scene.melody=do re' scene.tempo=6", "scene.melody must be a melody whose last window closes within the episode (500 steps of 0.02 s); scene.steps >= 625, a faster scene.tempo or fewer notes"),
     ("zerosum_without_a_mirrored_ceiling", "play scene=ballgame_zerosum scene.body.mirror_sides=[]", "scene.body.mirror_sides"),
     ("scene_kind_changed_by_hand", "play scene.kind=music", "scene.kind=music: the scene's keys are a balance scene's"),
     ("scene_kind_unknown", "play scene.kind=golf", "scene.kind must be one of"),
@@ -233,7 +251,7 @@ def test_bad_input_is_refused_in_one_line(scratch: Path, monkeypatch: pytest.Mon
     ran = []
     monkeypatch.setattr(cli, "_run", lambda *args: ran.append(args))
     before = _tree(scratch)
-    args = [arg.replace("{tmp}", str(scratch)) for arg in line.split(" ")]
+    args = [arg.replace("{tmp}", str(scratch)) for arg in shlex.split(line)]
     with pytest.raises(SystemExit) as exit_info:
         cli.main(args)
         pytest.fail(f"ran: {line}")
@@ -260,12 +278,14 @@ def test_the_corpus_covers_every_command_and_enough_inputs() -> None:
     "play scene=ballgame_zerosum opponent=random",           # a ball game's right player
     "train hydra.run.dir={tmp}/stateless_train overwrite=true",
     "play scene=music solver.dt=0.04",                       # twice the shipped CFL number: the tested limit
+    "play scene=music 'scene.melody=C:1/2 d:1/2 Mi' scene.tempo=10",   # the fastest tempo: half notes of 3 s
+    "play scene=music 'scene.melody=do re mi fa sol la ti do' scene.steps=1175",   # the shortest episode that fits
 ])
 def test_good_input_reaches_the_run(scratch: Path, monkeypatch: pytest.MonkeyPatch, line: str) -> None:
     monkeypatch.chdir(scratch / "cwd")
     ran = []
     monkeypatch.setattr(cli, "_run", lambda *args: ran.append(args))
-    assert cli.main([arg.replace("{tmp}", str(scratch)) for arg in line.split(" ")]) == 0
+    assert cli.main([arg.replace("{tmp}", str(scratch)) for arg in shlex.split(line)]) == 0
     assert len(ran) == 1
 
 
@@ -275,6 +295,7 @@ API_CORPUS = [
     ("balance_liquid_ball", ["solver=default"], "scene.fluid=liquid needs solver=liquid"),
     ("balance_smoke_ball", ["scene.left=periodic"], "scene.right.kind must be periodic"),
     ("music", ["scene.kind=balance"], "scene.kind=balance: the scene's keys are a music scene's"),
+    ("music", ["scene.melody=do re mi", "scene.tempo=60"], "scene.tempo must be <= 20 beats per minute"),
 ]
 
 

@@ -1,16 +1,19 @@
 """The music ball player (paper Section 5.3, Eq. 8, Table 4): the note rules on synthetic events,
-the sheet, contact events from the solver, determinism, the gymnasium view and the scripted
-baseline."""
+the sheet, a melody (its notation, its times), contact events from the solver,
+determinism, the gymnasium view and the scripted baseline."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+from fractions import Fraction
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
 from fluidrl.app import make_env, make_scene
 from fluidrl.scenes.evaluate import evaluate
-from fluidrl.scenes.music import PADS, draw_sheet, judge_notes
+from fluidrl.scenes.music import (MIN_NOTE_GAP, NOTE_NAMES, PADS, MusicConfig, MusicScene, draw_sheet,
+                                  judge_notes, melody_sheet, parse_melody)
 from fluidrl.scenes.rewards import MusicReward
 from fluidrl.scenes.scripted import scripted_controller
 
@@ -141,6 +144,85 @@ def test_a_fixed_set_of_sheets_is_played_each_from_the_set():
     assert len(fixed) == 3 and played == fixed
     again = make_scene("music", FAST + ["scene.fixed_sheet=true", "scene.sheet_seed=3", "scene.sheets=3"], batch=1)
     assert {tuple(p) + tuple(t) for p, t in again.fixed} == fixed
+
+
+def test_without_a_melody_the_sheets_are_drawn_as_before():
+    """The random and the fixed sheets come from draw_sheet on the member's generator and on
+    sheet_seed's, with K = scene.notes; the length rule and the evaluations are the sheets'."""
+    sc = make_scene("music", FAST, batch=2)
+    assert sc.config.melody == "" and sc.config.melody_sheet() is None and sc.notes == sc.config.notes == 3
+    c = sc.config
+    sc.rngs = [np.random.default_rng(s) for s in (4, 9)]
+    sc.reset_task(np.arange(2))
+    for b, s in enumerate((4, 9)):
+        pads, times = draw_sheet(np.random.default_rng(s), 3, c.first_time, c.spacing)
+        np.testing.assert_array_equal(sc.sheet_pad[b], pads)
+        np.testing.assert_array_equal(sc.sheet_time[b], times)
+    assert c.latest_close() == c.first_time[1] + 2 * c.spacing[1] + c.t_ac
+    fixed = replace(c, fixed_sheet=True)
+    assert set(MusicScene.evaluation_configs(fixed)) == {"", "sheet_"}
+
+
+# ------------------------------------------------------------------------------------------------
+# a melody
+# ------------------------------------------------------------------------------------------------
+def test_melody_names_and_their_aliases_are_the_pads():
+    pads, beats = parse_melody("do re mi fa sol la ti")
+    assert pads.tolist() == list(range(PADS)) and beats == (1,) * PADS
+    assert parse_melody("C D E F G A B")[0].tolist() == list(range(PADS))
+    assert parse_melody("c d e f g a b")[0].tolist() == list(range(PADS))
+    assert parse_melody("Do RE so SOL si Ti")[0].tolist() == [0, 1, 4, 4, 6, 6]
+    assert [NOTE_NAMES[k] for k in parse_melody("C E G")[0]] == ["do", "mi", "sol"]
+
+
+def test_beats_default_to_one_and_take_fractions_and_decimals():
+    _, beats = parse_melody("do:2 re:1/2 mi:1.5 fa  sol:3/4\tla:0.25")
+    assert beats == (2, Fraction(1, 2), Fraction(3, 2), 1, Fraction(3, 4), Fraction(1, 4))
+
+
+def test_melody_times_are_its_beats_at_the_tempo():
+    """t*_1 = first, t*_{k+1} = t*_k + b_k 60 / tempo; tempo 0: the shortest b_k (k < K) lasts the
+    minimum gap; the last note's beats set no time."""
+    pads, times = melody_sheet("do:1 re:1/2 mi:3/2 fa:2 sol:7", 60.0, 1.5, 3.0)
+    assert pads.tolist() == [0, 1, 2, 3, 4]
+    np.testing.assert_allclose(times, 1.5 + np.array([0.0, 1.0, 1.5, 3.0, 5.0]), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(melody_sheet("do:1 re:1/2 mi:3/2 fa:2 sol:7", 30.0, 1.5, 3.0)[1],
+                               1.5 + 2.0 * np.array([0.0, 1.0, 1.5, 3.0, 5.0]), rtol=0, atol=1e-12)
+    # tempo 0: 1/2 beat is 3 s, so a beat is 6 s (10 beats per minute)
+    np.testing.assert_allclose(melody_sheet("do:1 re:1/2 mi:3/2 fa:2 sol:1/8", 0.0, 1.5, 3.0)[1],
+                               1.5 + 6.0 * np.array([0.0, 1.0, 1.5, 3.0, 5.0]), rtol=0, atol=1e-12)
+    # thirds sum exactly: the third note is one beat after the first
+    assert melody_sheet("do:1/3 re:2/3 mi", 20.0, 2.0, 3.0)[1][2] == 5.0
+    assert melody_sheet("la:4", 0.0, 1.5, 3.0)[1].tolist() == [1.5]
+
+
+def test_a_melody_config_starts_at_first_time_and_keeps_the_windows_apart():
+    c = MusicConfig(melody="do re mi", t_ac=2.0, first_time=[2.0, 2.5])
+    assert c.min_note_gap() == 4.0          # 2 t_ac, above the 3 s the jet needs
+    pads, times = c.melody_sheet()
+    assert pads.tolist() == [0, 1, 2] and times.tolist() == [2.0, 6.0, 10.0]
+    assert c.latest_close() == 12.0 and c.sheet_notes() == 3
+    assert MusicConfig(melody="do re", tempo=12.0).melody_sheet()[1].tolist() == [1.5, 6.5]
+    assert MusicConfig(melody="do re").min_note_gap() == MIN_NOTE_GAP
+    # a melody is its own evaluation, with or without the training recipe's fixed sheets
+    assert set(MusicScene.evaluation_configs(replace(c, fixed_sheet=True))) == {""}
+
+
+MELODY = ["scene.melody=do re Mi:2 C", "scene.steps=750"]
+"""Four notes at 1.5, 4.5, 7.5 and 13.5 s (the fastest tempo: a beat is 3 s); the last window
+closes at 14.5 s, within 750 steps of 0.02 s."""
+
+
+@pytest.mark.parametrize("extra", [[], ["scene.fixed_sheet=true", "scene.sheets=8"]], ids=["random", "recipe"])
+def test_a_melody_scene_plays_the_melody_in_every_member_and_episode(extra):
+    sc = make_scene("music", FAST + MELODY + extra, batch=3)
+    pads, times = sc.config.melody_sheet()
+    assert pads.tolist() == [0, 1, 2, 0] and times.tolist() == [1.5, 4.5, 7.5, 13.5] and sc.notes == 4
+    for seeds in ([0, 1, 2], [7, 8, 9], [None, None, None]):
+        sc.reset(np.arange(3), seeds)
+        assert (sc.sheet_pad == pads).all() and (sc.sheet_time == times).all()
+    sc.reset([1], [123])
+    assert (sc.sheet_pad == pads).all() and (sc.sheet_time == times).all()
 
 
 # ------------------------------------------------------------------------------------------------

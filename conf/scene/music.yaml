@@ -28,6 +28,11 @@ scene:
   fixed_sheet: false          # common random numbers (the paper fixes the sheet after the first iteration): the
                               # trainer sets true; false here so that seeded evaluations play different sheets
   sheet_seed: 0               # seed of the fixed sheet
+  melody: ""                  # not in the paper: a melody every episode plays instead of random sheets, e.g.
+                              # "do re mi" or "C:1 D:1/2 E:2" (names do..ti, so, si or C..B; :beats, 1 if left out;
+                              # docs/games.md); the first note at first_time's lower bound
+  tempo: 0.0                  # the melody's beats per minute; 0: the fastest the jet can serve, its shortest note
+                              # lasting 3 s (2 t_ac, and the 3 s of `spacing` to carry the ball between far pads)
   pad_y: [2.6, 3.0]           # [bottom, top] of the pads, m; not in the paper: boxes on the 3 m ceiling, 0.4 m (~6 cells
                               # at 80 x 48) thick so the solver resolves them; the inflow jet at 14 m/s lifts the ball
                               # to a ball centre of 2.65 m, above the pads' underside less the ball's radius (2.35 m)

@@ -16,6 +16,12 @@ uniform over the seven, each next uniform over the six others) and target times 
 one of ``sheets`` sheets drawn from ``sheet_seed`` (the paper's common random numbers: drawn in
 the first iteration, then fixed); otherwise each episode draws its own from its seed.
 
+A melody (not in the paper). With ``melody`` every episode plays that melody instead: its notes
+in order, the first at ``first_time``'s lower bound, the next ones at its beats' spacing at
+``tempo`` (:func:`parse_melody`, :func:`melody_sheet`; the notation is in docs/games.md). K is
+then the melody's length, and ``notes``, ``spacing``, ``fixed_sheet``, ``sheets`` and
+``sheet_seed`` are unused.
+
 Rules (one note is current at a time; Eq. 8 read as an event reward, see
 ``fluidrl.scenes.rewards.music_terms``):
 
@@ -45,7 +51,10 @@ on a periodic axis, and x in [0, W) would put pad 7 far from pad 1, its neighbou
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
+from fractions import Fraction
+from itertools import accumulate
 
 import numpy as np
 
@@ -56,6 +65,26 @@ from fluidrl.solver.spec import Box, FlowSpec
 
 PADS = 7
 """Pads on the ceiling, one per note Do Re Mi Fa Sol La Ti (Section 5.3)."""
+
+NOTE_NAMES = ("do", "re", "mi", "fa", "sol", "la", "ti")
+"""The notes' names, pad1 .. pad7 (left to right)."""
+
+NOTE_ALIASES = {"so": 4, "si": 6, "c": 0, "d": 1, "e": 2, "f": 3, "g": 4, "a": 5, "b": 6}
+"""Other names of the same notes: "so" (tonic sol-fa) and "si" (the Romance languages' ti), and
+the letter names C D E F G A B of the C major scale, do being C."""
+
+MELODY_NAMES = "do re mi fa sol la ti (so, si), or C D E F G A B"
+"""The names a melody may use, as a refusal lists them (any case)."""
+
+MIN_NOTE_GAP = 3.0
+"""The shortest time between two notes of a melody, s: conf/scene/music.yaml's shortest random
+spacing, because with 2.0-2.3 s between notes the scripted planner missed most of them for lack
+of time: after a hit the ball falls back onto the jet, which then carries it under the next pad
+(up to three pads, 2.1 m, the short way round the cylinder) before the 0.6 s rise to it."""
+
+MAX_MELODY_BEATS = 1000
+"""The longest note of a melody, in beats (the episode's length bounds the melody anyway)."""
+
 
 
 @dataclass
@@ -80,6 +109,12 @@ class MusicConfig(SceneConfig):
     """[bottom, top] of every pad, m."""
     pad_gap: float = 0.1
     """Gap between neighbouring pads, m (half a gap at x = 0 and at x = W)."""
+    melody: str = ""
+    """A melody every episode plays, e.g. ``"do re mi"`` or ``"C:1 D:1/2 E:2"`` (:func:`parse_melody`);
+    empty: random sheets."""
+    tempo: float = 0.0
+    """The melody's beats per minute; 0: the fastest it can be played, its shortest note lasting
+    :meth:`min_note_gap`."""
 
     def validate(self, width: float, height: float) -> None:
         super().validate(width, height)
@@ -97,10 +132,100 @@ class MusicConfig(SceneConfig):
                f"in (0, ball diameter {2 * self.body.radius:g}) m, so the ball cannot pass between pads", self.pad_gap)
         _check(self.init_box[3] + self.body.bounding_radius < y0, "scene.init_box",
                f"below the pads (top + body radius < pad bottom {y0:g} m)", self.init_box)
+        self._validate_melody()
+
+    def _validate_melody(self) -> None:
+        _check(self.tempo >= 0.0, "scene.tempo", ">= 0 beats per minute (0: the fastest the melody can be played)",
+               self.tempo)
+        if not self.melody.strip():
+            _check(self.tempo == 0.0, "scene.tempo", "0 without a scene.melody (the random sheets' times are "
+                   "scene.first_time's and scene.spacing's)", self.tempo)
+            return
+        _, beats = parse_melody(self.melody)
+        if self.tempo == 0.0 or len(beats) < 2:
+            return
+        shortest = min(beats[:-1])
+        gap = self.min_note_gap()
+        fastest = 60.0 * float(shortest) / gap
+        _check(float(shortest) * 60.0 / self.tempo >= gap - 1e-9, "scene.tempo",
+               f"<= {fastest:.4g} beats per minute for this melody (or 0, that fastest tempo): its shortest note "
+               f"({shortest} beat{'s' if shortest > 1 else ''}) lasts at least {gap:g} s, the longer of "
+               f"2 t_ac = {2 * self.t_ac:g} s, so that the notes' windows do not overlap, and the {MIN_NOTE_GAP:g} s "
+               "the jet needs to carry the ball between far pads", self.tempo)
+
+    def min_note_gap(self) -> float:
+        """The shortest time between two notes of a melody, s: 2 t_ac (so that the accepted
+        windows do not overlap) or MIN_NOTE_GAP (the time the jet needs), the longer."""
+        return max(2.0 * self.t_ac, MIN_NOTE_GAP)
+
+    def melody_sheet(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The melody as a sheet, (pad index 0..6 (K,), t* s (K,)); None without a melody."""
+        if not self.melody.strip():
+            return None
+        return melody_sheet(self.melody, self.tempo, self.first_time[0], self.min_note_gap())
+
+    def sheet_notes(self) -> int:
+        """K: the melody's length, else ``notes``."""
+        sheet = self.melody_sheet()
+        return self.notes if sheet is None else len(sheet[0])
 
     def latest_close(self) -> float:
         """The latest time the last note's window can close, s."""
+        sheet = self.melody_sheet()
+        if sheet is not None:
+            return float(sheet[1][-1]) + self.t_ac
         return self.first_time[1] + (self.notes - 1) * self.spacing[1] + self.t_ac
+
+
+def parse_melody(text: str) -> tuple[np.ndarray, tuple[Fraction, ...]]:
+    """A melody's notes and beats; pure.
+
+    The melody is notes separated by spaces, each a name (:data:`NOTE_NAMES` or
+    :data:`NOTE_ALIASES`, any case) with an optional ``:beats``: a positive number of beats, the
+    time from this note to the next one (``do:2``, ``re:1/2``, ``mi:1.5``; 1 when left out). The
+    last note's beats set no time: nothing follows it.
+
+    Returns:
+        (pad index 0..6 (K,) int64, beats (K,) as exact fractions).
+
+    Raises:
+        ConfigError: One line naming the note (counted from 1) and what is allowed.
+    """
+    notes = text.split()
+    _check(1 <= len(notes) <= 1000, "scene.melody", "1 to 1000 notes separated by spaces", len(notes))
+    pads, beats = [], []
+    for k, note in enumerate(notes, start=1):
+        name, colon, count = note.partition(":")
+        low = name.lower()
+        pad = NOTE_NAMES.index(low) if low in NOTE_NAMES else NOTE_ALIASES.get(low)
+        _check(pad is not None, f"scene.melody (note {k})", f"a note name: {MELODY_NAMES}, with an optional "
+               ":beats (do:2, re:1/2)", note)
+        try:
+            length = Fraction(count) if colon else Fraction(1)
+        except (ValueError, ZeroDivisionError):
+            length = None
+        _check(length is not None and 0 < length <= MAX_MELODY_BEATS, f"scene.melody (note {k})",
+               f"name:beats with beats a number in (0, {MAX_MELODY_BEATS}] (do:2, re:1/2, mi:1.5)", note)
+        pads.append(pad)
+        beats.append(length)
+    return np.array(pads, dtype=np.int64), tuple(beats)
+
+
+def melody_sheet(text: str, tempo: float, first: float, min_gap: float) -> tuple[np.ndarray, np.ndarray]:
+    """A melody (:func:`parse_melody`) as a sheet: (pad index 0..6 (K,), t* s (K,)); pure.
+
+    t*_1 = ``first`` and t*_{k+1} = t*_k + b_k 60 / tempo s for the beats b_k of note k; tempo 0
+    plays the melody as fast as it may be played, the shortest of b_1 .. b_{K-1} lasting
+    ``min_gap`` s.
+    """
+    pads, beats = parse_melody(text)
+    # exact sums, so that a melody's times do not depend on how its beats are written (1/3 + 2/3 is 1)
+    onsets = np.array([float(b) for b in accumulate(beats[:-1], initial=Fraction(0))])
+    if tempo > 0.0:
+        per_beat = 60.0 / tempo
+    else:
+        per_beat = min_gap / float(min(beats[:-1])) if len(beats) > 1 else min_gap
+    return pads, first + per_beat * onsets
 
 
 def pad_boxes(width: float, pad_y: list[float], gap: float) -> list[Box]:
@@ -186,16 +311,26 @@ class MusicScene(Scene):
 
     @classmethod
     def solver_spec(cls, config: MusicConfig, solver) -> FlowSpec:
-        _check(config.latest_close() <= config.steps * solver.dt, "scene.notes",
-               f"a sheet whose last window closes within the episode ({config.steps} steps of {solver.dt:g} s); "
-               "fewer notes, or earlier first_time / shorter spacing: latest t* + t_ac", config.latest_close())
+        close = config.latest_close()
+        if config.melody_sheet() is None:
+            key, what, change = "scene.notes", "a sheet", "fewer notes, or earlier first_time / shorter spacing: latest"
+        else:
+            # a melody's times are given: the episode's length is the first thing to change
+            steps = math.floor(close / solver.dt)
+            while steps * solver.dt < close:   # the check's own arithmetic, so that the count given passes it
+                steps += 1
+            faster = "" if config.tempo == 0.0 else ", a faster scene.tempo"
+            key, what, change = "scene.melody", "a melody", f"scene.steps >= {steps}{faster} or fewer notes: its last"
+        _check(close <= config.steps * solver.dt, key,
+               f"{what} whose last window closes within the episode ({config.steps} steps of {solver.dt:g} s); "
+               f"{change} t* + t_ac", close)
         return super().solver_spec(config, solver)
 
     @classmethod
     def evaluation_configs(cls, config: MusicConfig) -> dict:
         """Trained on its fixed sheets (common random numbers), music is scored on fresh ones, and
-        on the fixed ones under ``sheet_``."""
-        if not config.fixed_sheet:
+        on the fixed ones under ``sheet_``; a melody, on the melody alone."""
+        if not config.fixed_sheet or config.melody_sheet() is not None:
             return {"": config}
         return {"": replace(config, fixed_sheet=False), "sheet_": config}
 
@@ -206,17 +341,23 @@ class MusicScene(Scene):
         """(7,) pad centres, m."""
         self._pad_cols = np.array([self.targets.index(p.name) for p in self.pads])
         self._floor_col = self.targets.index("bottom")
-        K = config.notes
+        melody = config.melody_sheet()
+        self.notes = K = config.sheet_notes()
+        """K, the notes of every sheet."""
         self.sheet_pad = np.zeros((batch, K), dtype=np.int64)
         """(B, K) each note's pad index 0..6 (pad id l* = index + 1)."""
         self.sheet_time = np.zeros((batch, K))
         """(B, K) each note's target time t*, s."""
         self.note = np.zeros(batch, dtype=np.int64)
         """(B,) index of the current note (K once the sheet is finished)."""
-        rng = np.random.default_rng(config.sheet_seed)
-        self.fixed = [draw_sheet(rng, K, config.first_time, config.spacing)
-                      for _ in range(config.sheets)] if config.fixed_sheet else None
-        """The fixed sheets (pads (K,), times (K,)), or None: each episode draws its own."""
+        if melody is not None:
+            self.fixed = [melody]
+        else:
+            rng = np.random.default_rng(config.sheet_seed)
+            self.fixed = [draw_sheet(rng, K, config.first_time, config.spacing)
+                          for _ in range(config.sheets)] if config.fixed_sheet else None
+        """The fixed sheets (pads (K,), times (K,)): the melody, or those drawn from ``sheet_seed``;
+        None: each episode draws its own."""
         self._hits = np.zeros(batch)
         self._timing_sum = np.zeros(batch)
         self._wrong = np.zeros(batch)
@@ -254,7 +395,7 @@ class MusicScene(Scene):
 
     def current_note(self) -> tuple[np.ndarray, np.ndarray]:
         """(target pad index (B,), -1 when finished; t* (B,) s, +inf when finished)."""
-        K = self.config.notes
+        K = self.notes
         playing = self.note < K
         k = np.minimum(self.note, K - 1)
         rows = np.arange(self.batch)
@@ -275,7 +416,7 @@ class MusicScene(Scene):
         t = self.time
         pad_hit = self.pad_hits(events)
         fell = events["touch_bottom"] > 0.0
-        out = judge_notes(self.reward_weights, pad_hit, target, t - t_star, fell, self.config.notes - self.note,
+        out = judge_notes(self.reward_weights, pad_hit, target, t - t_star, fell, self.notes - self.note,
                           self.config.t_ac)
         self.note += out.hit | out.missed
         self._hits += out.hit
@@ -285,13 +426,13 @@ class MusicScene(Scene):
         self._fell |= fell
         events.update({"note_hit": out.hit * 1.0, "note_missed": out.missed * 1.0, "wrong_pad": out.wrong * 1.0,
                        "fall": fell * 1.0})
-        return out.terms, fell | (self.note >= self.config.notes)
+        return out.terms, fell | (self.note >= self.notes)
 
     def episode_metrics(self, b: int) -> dict[str, float]:
         """return, steps; hit_share: notes hit in their window / K; timing_error: mean |t - t*|
         of those hits, s (absent without a hit); wrong_pads, early_hits: counts; fell: 0/1."""
         m = super().episode_metrics(b)
-        m["hit_share"] = float(self._hits[b] / self.config.notes)
+        m["hit_share"] = float(self._hits[b] / self.notes)
         if self._hits[b] > 0:
             m["timing_error"] = float(self._timing_sum[b] / self._hits[b])
         m["wrong_pads"] = float(self._wrong[b])
