@@ -1,5 +1,5 @@
 """The music ball player (paper Section 5.3, Eq. 8, Table 4): the note rules on synthetic events,
-the sheet, a melody (its notation, its times), contact events from the solver,
+the sheet, a melody (its notation, its times, its drawing), contact events from the solver,
 determinism, the gymnasium view and the scripted baseline."""
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from gymnasium.utils.env_checker import check_env
 
 from fluidrl.app import make_env, make_scene
 from fluidrl.scenes.evaluate import evaluate
-from fluidrl.scenes.music import (MIN_NOTE_GAP, NOTE_NAMES, PADS, MusicConfig, MusicScene, draw_sheet,
+from fluidrl.scenes.music import (LIGHT_TIME, MIN_NOTE_GAP, NOTE_NAMES, PADS, MusicConfig, MusicScene, draw_sheet,
                                   judge_notes, melody_sheet, parse_melody)
 from fluidrl.scenes.rewards import MusicReward
 from fluidrl.scenes.scripted import scripted_controller
@@ -223,6 +223,70 @@ def test_a_melody_scene_plays_the_melody_in_every_member_and_episode(extra):
         assert (sc.sheet_pad == pads).all() and (sc.sheet_time == times).all()
     sc.reset([1], [123])
     assert (sc.sheet_pad == pads).all() and (sc.sheet_time == times).all()
+
+
+def _play_at(sc, t, pad=None):
+    """task_step of member 0 at time t with a contact onset of pad (index) or none."""
+    sc.step_index[0] = round(t / sc.dt)
+    ev = {f"touch_{n}": np.zeros(1) for n in sc.targets}
+    if pad is not None:
+        ev[f"touch_pad{pad + 1}"] = np.ones(1)
+    terms, done = sc.task_step(ev)
+    return float(sum(v[0] for v in terms.values())), bool(done[0])
+
+
+def test_a_melody_hit_lights_its_pad_and_the_sheet_marks_it(tmp_path):
+    """On synthetic events: the right pad in its window lights "good", a wrong one "bad", the light
+    goes out after LIGHT_TIME; the sheet marks hits, misses and the current note; the frame and
+    the recording draw both; hit_share is over the melody's notes."""
+    from fluidrl.scenes.record import RerunLogger, caption_markdown
+    from fluidrl.scenes.render import CAPTION_ROWS, FRAME_SCALE, STATE_COLOURS, caption_strip, frame
+
+    sc = make_scene("music", FAST + MELODY, batch=1)
+    sc.reset([0], [0])
+    assert sc.lit_solids(0) == {} and sc.caption(0) == [("do", "current"), ("re", ""), ("mi", ""), ("do", "")]
+    assert _play_at(sc, 1.7, pad=0)[0] == pytest.approx(W.w_hit - 0.2)
+    assert sc.lit_solids(0) == {"pad1": "good"}
+    assert sc.caption(0) == [("do", "good"), ("re", "current"), ("mi", ""), ("do", "")]
+    img = frame(sc, 0)
+    dx = sc.sim.dx
+    assert img.shape == (CAPTION_ROWS + FRAME_SCALE * sc.sim.ny, FRAME_SCALE * sc.sim.nx, 3)
+    row = CAPTION_ROWS + int((sc.height - 2.8) / dx * FRAME_SCALE)      # the pads' middle
+    assert tuple(img[row, int(sc.pad_x[0] / dx * FRAME_SCALE)]) == STATE_COLOURS["good"]
+    assert tuple(img[row, int(sc.pad_x[3] / dx * FRAME_SCALE)]) == (150, 150, 150)
+    strip = img[:CAPTION_ROWS].astype(int)
+    assert ((strip[..., 0] > 128) & (strip[..., 2] < 100)).any()       # "[re]" in yellow, the one warm colour
+
+    _play_at(sc, 1.7 + LIGHT_TIME - 0.1)
+    assert sc.lit_solids(0) == {"pad1": "good"}
+    _play_at(sc, 1.7 + LIGHT_TIME + 0.1)
+    assert sc.lit_solids(0) == {}
+    assert _play_at(sc, 5.5)[0] == W.w_fall           # re's window closes unplayed
+    assert _play_at(sc, 6.0, pad=5)[0] == W.w_err     # a wrong pad while mi is current
+    assert sc.lit_solids(0) == {"pad6": "bad"}
+    assert sc.caption(0) == [("do", "good"), ("re", "bad"), ("mi", "current"), ("do", "")]
+    assert caption_markdown(sc.caption(0)) == "do\u2713 ~~re~~ **[mi]** do"
+
+    calls = []
+
+    class Recorder:
+        def __getattr__(self, name):
+            return lambda *args, **kwargs: calls.append((name, args, kwargs))
+
+    sc.draw(Recorder(), 0)
+    lit = [c for c in calls if c[0] == "lines" and c[1][0] == "fluid/speed/lit"]
+    assert len(lit) == 1 and lit[0][2]["colors"] == [STATE_COLOURS["bad"]] and len(lit[0][1][1]) == 1
+    assert ("text", ("caption", "do\u2713 ~~re~~ **[mi]** do"), {}) in calls
+    with RerunLogger(tmp_path / "music.rrd") as log:
+        sc.draw(log, 0)
+    assert (tmp_path / "music.rrd").stat().st_size > 0
+
+    _play_at(sc, 7.3, pad=2)
+    assert _play_at(sc, 13.4, pad=0)[1]
+    assert sc.episode_metrics(0)["hit_share"] == pytest.approx(3 / 4)
+    # a long sheet gives way at its start, never past the current note
+    words = [("sol", "good")] * 40 + [("la", "current")] + [("ti", "")] * 3
+    assert caption_strip(words, 320).shape == (CAPTION_ROWS, 320, 3)
 
 
 # ------------------------------------------------------------------------------------------------

@@ -117,11 +117,12 @@ def play_job(cfg: DictConfig):
     if play.video and not scene_class.draws_frames:
         raise ConfigError(f"video=true draws 2D frames; scene.kind={scene.kind} is recorded in play.rrd only (video=false)")
     if play.video:
-        # the frames of episode 0 are kept until the MP4 is written: FRAME_SCALE^2 RGB pixels a cell
-        from fluidrl.scenes.render import FRAME_SCALE
+        # the frames of episode 0 are kept until the MP4 is written: FRAME_SCALE^2 RGB pixels a cell,
+        # and the rows of a caption strip (counted for every scene: they are a few)
+        from fluidrl.scenes.render import CAPTION_ROWS, FRAME_SCALE
 
         frames = scene.steps // max(1, round(1.0 / (solver.dt * play.video_fps))) + 1
-        extra["video=true"] = 3 * FRAME_SCALE**2 * solver.nx * solver.ny * frames
+        extra["video=true"] = 3 * FRAME_SCALE * solver.nx * (FRAME_SCALE * solver.ny + CAPTION_ROWS) * frames
     estimate_memory(solver, {"episodes": play.episodes}, extra)
     return play, scene, reward, solver
 

@@ -1,7 +1,8 @@
 """A Rerun recording of one run, written atomically to an ``.rrd`` file.
 
 Entity paths: ``metrics/<name>`` for scalars (time series), ``scene/fluid/<name>`` for fields
-shown as RGB images, ``scene/<name>`` for arrows, points and line strips in world metres.
+shown as RGB images, ``scene/<name>`` for arrows, points and line strips in world metres and for
+markdown texts.
 
 Coordinates: fields come in solver layout, ``values[j, i]`` with row ``j = 0`` at the bottom of
 the domain (y up); images are flipped so that the top of the domain is the top of the picture.
@@ -136,9 +137,15 @@ class RerunLogger:
         """Log 2D points under ``scene/<name>``: positions [N, 2] and radii in m."""
         self._stream.log(f"scene/{name}", rr.Points2D(np.asarray(positions, np.float32), radii=radii, colors=colors))
 
-    def lines(self, name: str, strips: list[np.ndarray], colors=None) -> None:
-        """Log 2D polylines (e.g. a body's outline) under ``scene/<name>``: each strip [K, 2] in m."""
-        self._stream.log(f"scene/{name}", rr.LineStrips2D([np.asarray(s, np.float32) for s in strips], colors=colors))
+    def lines(self, name: str, strips: list[np.ndarray], colors=None, radii: float | None = None) -> None:
+        """Log 2D polylines (e.g. a body's outline) under ``scene/<name>``: each strip [K, 2] in m,
+        ``radii`` their half width in the same units (Rerun's default when None)."""
+        self._stream.log(f"scene/{name}", rr.LineStrips2D([np.asarray(s, np.float32) for s in strips], colors=colors,
+                                                          radii=radii))
+
+    def text(self, name: str, text: str) -> None:
+        """Log a markdown text under ``scene/<name>`` (shown as it stands at the viewer's time)."""
+        self._stream.log(f"scene/{name}", rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN))
 
     def mesh3d(self, name: str, vertices: np.ndarray | None, triangles: np.ndarray | None = None, colors=None,
                static: bool = False) -> None:

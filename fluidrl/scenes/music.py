@@ -85,6 +85,13 @@ of time: after a hit the ball falls back onto the jet, which then carries it und
 MAX_MELODY_BEATS = 1000
 """The longest note of a melody, in beats (the episode's length bounds the melody anyway)."""
 
+HIT, MISSED = 1, 2
+"""A note's outcome (``MusicScene.note_result``)."""
+
+LIGHT_TIME = 0.5
+"""How long a hit pad shows lit in a recording, s: a contact onset is one step, which a video at
+25 frames a second (a frame every second step at dt 0.02 s) could skip, and half a second ends
+before the next note is due (at least MIN_NOTE_GAP later)."""
 
 
 @dataclass
@@ -358,6 +365,13 @@ class MusicScene(Scene):
                           for _ in range(config.sheets)] if config.fixed_sheet else None
         """The fixed sheets (pads (K,), times (K,)): the melody, or those drawn from ``sheet_seed``;
         None: each episode draws its own."""
+        self.note_result = np.zeros((batch, K), dtype=np.int8)
+        """(B, K) each note's outcome so far: 0 to come, HIT, MISSED (drawn beside the frame)."""
+        self.lit_pad = np.full(batch, -1, dtype=np.int64)
+        """(B,) index of the pad last hit while a note was current, -1 once its light is out."""
+        self.lit_hit = np.zeros(batch, dtype=bool)
+        """(B,) that hit was the current note's pad in its window."""
+        self._lit_until = np.zeros(batch)
         self._hits = np.zeros(batch)
         self._timing_sum = np.zeros(batch)
         self._wrong = np.zeros(batch)
@@ -382,6 +396,8 @@ class MusicScene(Scene):
                 pads, times = draw_sheet(self.rngs[b], c.notes, c.first_time, c.spacing)
             self.sheet_pad[b], self.sheet_time[b] = pads, times
         self.note[idx] = 0
+        self.note_result[idx] = 0
+        self.lit_pad[idx] = -1
         for acc in (self._hits, self._timing_sum, self._wrong, self._early):
             acc[idx] = 0.0
         self._fell[idx] = False
@@ -418,6 +434,12 @@ class MusicScene(Scene):
         fell = events["touch_bottom"] > 0.0
         out = judge_notes(self.reward_weights, pad_hit, target, t - t_star, fell, self.notes - self.note,
                           self.config.t_ac)
+        played = np.flatnonzero(out.hit | out.missed)
+        self.note_result[played, self.note[played]] = np.where(out.hit[played], HIT, MISSED)
+        lit = (pad_hit >= 0) & (target >= 0)
+        self.lit_pad = np.where(lit, pad_hit, np.where(t < self._lit_until, self.lit_pad, -1))
+        self.lit_hit = np.where(lit, out.hit, self.lit_hit)
+        self._lit_until = np.where(lit, t + LIGHT_TIME, self._lit_until)
         self.note += out.hit | out.missed
         self._hits += out.hit
         self._timing_sum += np.where(out.hit, np.abs(out.time_error), 0.0)
@@ -458,6 +480,20 @@ class MusicScene(Scene):
         if target[b] < 0:
             return {"target_pad": np.zeros((0, 2))}
         return {"target_pad": np.array([[self.pad_x[target[b]], self.config.pad_y[0]]])}
+
+    def lit_solids(self, b: int) -> dict[str, str]:
+        """The pad hit in the last LIGHT_TIME s: "good" if it was the current note's in its
+        window, else "bad" (a wrong pad, or the right one out of its window)."""
+        k = self.lit_pad[b]
+        if k < 0:
+            return {}
+        return {self.pads[k].name: "good" if self.lit_hit[b] else "bad"}
+
+    def caption(self, b: int) -> list[tuple[str, str]]:
+        """The sheet: each note's name, "good" if hit, "bad" if missed, "current" for the current one."""
+        states = {HIT: "good", MISSED: "bad"}
+        return [(NOTE_NAMES[pad], "current" if k == self.note[b] else states.get(int(self.note_result[b, k]), ""))
+                for k, pad in enumerate(self.sheet_pad[b])]
 
     def scripted_action(self, agent: int = 0) -> np.ndarray:
         """The planner of ``fluidrl.scenes.scripted_music``: carry the ball on the jet under the

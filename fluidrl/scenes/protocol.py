@@ -11,9 +11,9 @@ the class-level entries unset fails when it is defined, so a new scene is one cl
 
 An instance steps B episodes: ``reset(members, seeds)``, ``step(world_action) -> StepResult``,
 ``observe(agent)``, ``observation_shapes()``, ``idle_action()``, ``episode_metrics(b)``,
-``markers(b)``, ``scripted_action(agent)``, ``joint_action`` / ``to_world_action`` and
-:meth:`SceneBase.draw`; besides ``batch``, ``dt``, ``n_agents``, ``action_size``, ``config``,
-``sim`` (its solver), ``step_index``, ``episode_return`` and ``done``.
+``markers(b)``, ``lit_solids(b)``, ``caption(b)``, ``scripted_action(agent)``, ``joint_action``
+/ ``to_world_action`` and :meth:`SceneBase.draw`; besides ``batch``, ``dt``, ``n_agents``,
+``action_size``, ``config``, ``sim`` (its solver), ``step_index``, ``episode_return`` and ``done``.
 """
 
 from __future__ import annotations
@@ -208,6 +208,16 @@ class SceneBase(abc.ABC):
     def markers(self, b: int) -> dict[str, np.ndarray]:
         """Points (N, 2) in m to draw for member b (targets, the pad to hit); none by default."""
         return {}
+
+    def lit_solids(self, b: int) -> dict[str, str]:
+        """Static solids to draw lit for member b, by name, each with its state ("good" or "bad":
+        ``fluidrl.scenes.render.STATE_COLOURS``); none by default."""
+        return {}
+
+    def caption(self, b: int) -> list[tuple[str, str]]:
+        """Words to show beside member b's frame (a sheet of notes), each with its state ("good",
+        "bad", "current" or ""); none by default."""
+        return []
 
     @abc.abstractmethod
     def draw(self, log, member: int = 0) -> None:

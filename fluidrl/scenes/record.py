@@ -10,9 +10,10 @@ from __future__ import annotations
 import numpy as np
 
 from fluidrl.log.rerun_log import RerunLogger
+from fluidrl.scenes.render import STATE_COLOURS
 from fluidrl.solver.record import log_solver_frame
 
-__all__ = ["RerunLogger", "log_flow_frame", "log_scene_frame", "log_shallow_frame"]
+__all__ = ["RerunLogger", "caption_markdown", "log_flow_frame", "log_scene_frame", "log_shallow_frame"]
 
 
 def log_scene_frame(log: RerunLogger, scene, result, member: int = 0) -> None:
@@ -28,8 +29,9 @@ def log_scene_frame(log: RerunLogger, scene, result, member: int = 0) -> None:
 
 
 def log_flow_frame(log: RerunLogger, scene, member: int = 0) -> None:
-    """A 2D scene's state: the solver frame, the static solids and the scene's markers (targets,
-    the pad to hit)."""
+    """A 2D scene's state: the solver frame, the static solids, the scene's markers (targets,
+    the pad to hit), its lit solids (a pad just hit, outlined in its state's colour) and its
+    caption (the music sheet, markdown text under ``scene/caption``)."""
     sim = scene.sim
     log_solver_frame(log, sim, member)
     dx, ny = sim.dx, sim.ny
@@ -38,12 +40,26 @@ def log_flow_frame(log: RerunLogger, scene, member: int = 0) -> None:
         xy = np.atleast_2d(np.asarray(xy, float))
         return np.stack([xy[:, 0] / dx, ny - xy[:, 1] / dx], axis=-1)
 
-    boxes = [np.array([[o.x0, o.y0], [o.x1, o.y0], [o.x1, o.y1], [o.x0, o.y1], [o.x0, o.y0]])
-             for o in sim.flow.obstacles if hasattr(o, "x0")]
+    boxes = {o.name: np.array([[o.x0, o.y0], [o.x1, o.y0], [o.x1, o.y1], [o.x0, o.y1], [o.x0, o.y0]])
+             for o in sim.flow.obstacles if hasattr(o, "x0")}
     if boxes:
-        log.lines("fluid/speed/obstacles", [pix(bx) for bx in boxes], colors=[170, 170, 170])
+        log.lines("fluid/speed/obstacles", [pix(bx) for bx in boxes.values()], colors=[170, 170, 170])
     for name, pts in scene.markers(member).items():
-        log.points(f"fluid/speed/markers/{name}", pix(pts), radii=2.0, colors=[255, 220, 40])
+        log.points(f"fluid/speed/markers/{name}", pix(pts), radii=2.0, colors=[STATE_COLOURS["current"]])
+    words = scene.caption(member)
+    if words:
+        # a scene with a caption (music) logs its lit solids on every frame, lit or not, so that an
+        # empty entity puts out the last frame's light; the other scenes light none
+        lit = [(pix(boxes[name]), STATE_COLOURS[state]) for name, state in scene.lit_solids(member).items()]
+        log.lines("fluid/speed/lit", [strip for strip, _ in lit], colors=[c for _, c in lit], radii=1.0)
+        log.text("caption", caption_markdown(words))
+
+
+def caption_markdown(words: list[tuple[str, str]]) -> str:
+    """A scene's caption as markdown: the current word bold in brackets, a good one ticked, a bad
+    one struck through."""
+    marked = {"current": "**[{}]**", "good": "{}✓", "bad": "~~{}~~"}
+    return " ".join(marked.get(state, "{}").format(w) for w, state in words)
 
 
 def _grid_triangles(ny: int, nx: int) -> np.ndarray:

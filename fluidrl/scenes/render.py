@@ -2,11 +2,15 @@
 library in the loop: colour tables and a polygon test).
 
 A frame is (scale ny, scale nx, 3) uint8, top row at the ceiling: the speed field (magma), the
-liquid tinted blue, static solids grey, the body white, the jets' axes red while they fire, and
-the scene's markers (targets, the pad to hit) yellow.
+liquid tinted blue, static solids grey (a lit one, such as a pad just hit, in its state's colour),
+the body white, the jets' axes red while they fire, and the scene's markers (targets, the pad to
+hit) yellow. A scene with a caption (the music sheet) gets a strip of CAPTION_ROWS more rows above
+the ceiling, its words in their states' colours.
 """
 
 from __future__ import annotations
+
+import functools
 
 import numpy as np
 
@@ -25,6 +29,14 @@ def _lut(name: str) -> np.ndarray:
 
 FRAME_SCALE = 4
 """Pixels per cell along each axis of a frame."""
+
+CAPTION_ROWS = 16
+"""Pixel rows of a caption strip: one line of the default font (11 px) and a margin; a multiple of
+8, so that the MP4 encoder's macro blocks take the frame as it is."""
+
+STATE_COLOURS = {"good": (60, 210, 90), "bad": (235, 60, 50), "current": (255, 220, 40), "": (200, 200, 200)}
+"""RGB of a lit solid's or a caption word's state (``SceneBase.lit_solids``, ``SceneBase.caption``):
+the current word is the markers' yellow."""
 
 
 def frame(scene, b: int = 0, scale: int = FRAME_SCALE, vmax: float | None = None) -> np.ndarray:
@@ -45,6 +57,7 @@ def frame(scene, b: int = 0, scale: int = FRAME_SCALE, vmax: float | None = None
     px = (np.arange(W) + 0.5) * dx / scale
     py = (np.arange(H) + 0.5) * dx / scale
     X, Y = np.meshgrid(px, py)
+    lit = scene.lit_solids(b)
     for ob in sim.flow.obstacles:
         if isinstance(ob, Box):
             mask = (X >= ob.x0) & (X <= ob.x1) & (Y >= ob.y0) & (Y <= ob.y1)
@@ -52,11 +65,11 @@ def frame(scene, b: int = 0, scale: int = FRAME_SCALE, vmax: float | None = None
             mask = (X - ob.cx) ** 2 + (Y - ob.cy) ** 2 <= ob.radius**2
         else:
             continue
-        img[mask] = (150, 150, 150)
+        img[mask] = STATE_COLOURS[lit[ob.name]] if ob.name in lit else (150, 150, 150)
     markers = scene.markers(b)
     for pts in markers.values():
         for x, y in np.atleast_2d(pts):
-            img[(X - x) ** 2 + (Y - y) ** 2 <= (1.5 * dx) ** 2] = (255, 220, 40)
+            img[(X - x) ** 2 + (Y - y) ** 2 <= (1.5 * dx) ** 2] = STATE_COLOURS["current"]
     if sim.flow.body is not None:
         outline = sim.body_outline()[b]
         x0, y0 = outline.min(axis=0) - dx
@@ -74,4 +87,42 @@ def frame(scene, b: int = 0, scale: int = FRAME_SCALE, vmax: float | None = None
             x, y = origins[b, k] + t * dirs[b, k]
             i, j = int(x / dx * scale), int(y / dx * scale)
             img[max(j - 1, 0):j + 2, max(i - 1, 0):i + 2] = (255, 60, 40)
-    return np.ascontiguousarray(img[::-1].clip(0, 255).astype(np.uint8))
+    img = img[::-1].clip(0, 255).astype(np.uint8)
+    words = scene.caption(b)
+    if words:
+        img = np.concatenate([caption_strip(words, img.shape[1]), img])
+    return np.ascontiguousarray(img)
+
+
+@functools.lru_cache(maxsize=1)
+def _font():
+    from PIL import ImageFont
+
+    return ImageFont.load_default()
+
+
+def caption_strip(words: list[tuple[str, str]], width: int) -> np.ndarray:
+    """(CAPTION_ROWS, width, 3) uint8: the words on one line, each in its state's colour, the
+    current one in brackets; where they do not fit, the first ones give way to "..." (the
+    current word stays)."""
+    from PIL import Image, ImageDraw
+
+    font = _font()
+    gap = "  "   # one space of the default font runs the short names together
+    shown = [(f"[{w}]" if state == "current" else w, state) for w, state in words]
+    current = next((k for k, (_, state) in enumerate(words) if state == "current"), len(words) - 1)
+    first = 0
+
+    def line_width(pieces):
+        return font.getlength(gap.join(w for w, _ in pieces))
+
+    while first < current and line_width([("...", ""), *shown[first:]]) > width - 8:
+        first += 1
+    pieces = ([("...", "")] if first else []) + shown[first:]
+    strip = Image.new("RGB", (width, CAPTION_ROWS), (20, 20, 20))
+    draw = ImageDraw.Draw(strip)
+    x = 4.0
+    for w, state in pieces:
+        draw.text((x, 2), w, font=font, fill=STATE_COLOURS[state])
+        x += font.getlength(w + gap)
+    return np.asarray(strip, dtype=np.uint8)
