@@ -1,14 +1,17 @@
 # @package _global_
-# Paper Section 5.5's selection on balance (smoke, ball) at the recipe's budget: one training
+# Paper Section 5.5's selection on balance (smoke, ball) at 90 iterations a job: one training
 # weight fixed to 1 (w_c), w_v at Table 2's ratio to it (2 / 10), w_e on a grid of 0.01 (six
-# points), two seeds a point: 12 jobs of fluidrl train's 90 iterations. Ranked on Eq. 5 with
+# points), two seeds a point: 12 jobs of 90 iterations. Ranked on Eq. 5 with
 # Table 2's weights (conf/reward/balance.yaml), the rescaled reward the paper reports; each job's
 # best.pt is chosen on the validation episodes and the sweep's controller on its fresh ones, and
-# its job's test episodes score it. Run time: docs/sweep.md (about 80 minutes on 2 cores with
+# its job's test episodes score it. Run time: docs/sweep.md (68 minutes on 2 cores with
 # hydra/launcher=joblib). Widen it on the command line: reward.w_v=0,0.2,1 seed=0,1,2 ...
 defaults:
   - base
   - _self_
+
+algo:
+  iterations: 90            # each job 720k samples (the recipe since trains 150)
 
 hydra:
   sweeper:

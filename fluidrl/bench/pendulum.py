@@ -4,18 +4,24 @@ settings, in one run: a check that the trainer is a correct TRPO on a task with 
 Settings (both): 100k steps, 2 environments x 1024 steps per update, gamma 0.9, lambda 0.95, KL
 bound 0.01 (fixed), CG 15 iterations with damping 0.1, Fisher products on the whole batch, line
 search 10 x 0.8, critic Adam lr 1e-3 for 15 epochs of minibatches of 128, policy and value MLPs
-(64, 64) tanh, initial log-std 0, no state-dependent exploration. Differences that remain:
-fluidrl normalises observations by running statistics (sb3 does not by default) and acts in
-[-1, 1] rescaled to the pendulum's [-2, 2] torque (sb3 clips its Gaussian to [-2, 2]).
+(64, 64) tanh, no state-dependent exploration. The initial exploration is set in torque, the
+same for both: a standard deviation of 1 N m (sb3's log-std 0 on the torque itself; fluidrl's
+log-std -ln 2 on its [-1, 1] action, which the bench rescales to the [-2, 2] N m torque) and, as
+a second arm, 2 N m (sb3's log-std ln 2, fluidrl's 0). Differences that remain: fluidrl
+normalises observations by running statistics (sb3 does not by default), clips its Gaussian to
+[-1, 1] before the rescaling (sb3 clips it to [-2, 2]), and bounds KL(pi_old || pi_new) in its
+line search (sb3-contrib KL(pi_new || pi_old)).
 
 Evaluation: 10 episodes per trained seed with the mean action, from seeds 0..9 (training episodes
-start from seeds >= 2^31 in fluidrl). Run: ``python -m fluidrl.bench.pendulum [--seeds 5]
-[--out DIR]``; sb3-contrib comes with the ``[compare]`` extra (skipped when missing).
+start from seeds >= 2^31 in fluidrl); each episode's return is kept, so a seed's failed
+swing-ups (an episode near -1,490) show. Run: ``python -m fluidrl.bench.pendulum [--seeds 5]
+[--std 1,2] [--out DIR]``; sb3-contrib comes with the ``[compare]`` extra (skipped when missing).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import tempfile
 import time
 from pathlib import Path
@@ -39,7 +45,8 @@ def _env(seed_offset: int = 0):
                                              spaces.Dict({"features": box}))
 
 
-def _evaluate(act, seeds=range(EVAL_EPISODES)) -> float:
+def _evaluate(act, seeds=range(EVAL_EPISODES)) -> list[float]:
+    """Each episode's return under ``act`` from each seed."""
     returns = []
     for s in seeds:
         env = _env()
@@ -51,10 +58,11 @@ def _evaluate(act, seeds=range(EVAL_EPISODES)) -> float:
             total += float(r)
             done = term or trunc
         returns.append(total)
-    return float(np.mean(returns))
+    return returns
 
 
-def train_fluidrl(seed: int, out: Path) -> tuple[float, float]:
+def train_fluidrl(seed: int, out: Path, std: float = 1.0) -> tuple[list[float], float]:
+    """Train one seed with the initial exploration ``std`` N m; (evaluation returns, wall s)."""
     import gymnasium as gym
     from gymnasium.vector import AutoresetMode
 
@@ -62,7 +70,8 @@ def train_fluidrl(seed: int, out: Path) -> tuple[float, float]:
     from fluidrl.rl.trainer import Trainer
 
     env = gym.vector.SyncVectorEnv([_env for _ in range(N_ENVS)], autoreset_mode=AutoresetMode.SAME_STEP)
-    policy = PolicyConfig(encoder="none", hidden=[64, 64], value_hidden=[64, 64], log_std_init=[0.0])
+    # the Gaussian lives on [-1, 1], which RescaleAction maps to the [-2, 2] N m torque
+    policy = PolicyConfig(encoder="none", hidden=[64, 64], value_hidden=[64, 64], log_std_init=[math.log(std / 2.0)])
     algo = AlgoConfig(iterations=round(STEPS / (N_ENVS * N_STEPS)), trajectories=N_ENVS, horizon=N_STEPS, gamma=0.9,
                       gae_lambda=0.95, delta=0.01, adaptive_kl=False, cg_iters=15, cg_damping=0.1, fisher_subsample=1.0,
                       line_search_steps=10, line_search_shrink=0.8, value_lr=1e-3, value_epochs=15, value_minibatch=128,
@@ -74,7 +83,8 @@ def train_fluidrl(seed: int, out: Path) -> tuple[float, float]:
     return _evaluate(lambda o: tr.policy.act(o, deterministic=True)), wall
 
 
-def train_sb3(seed: int) -> tuple[float, float]:
+def train_sb3(seed: int, std: float = 1.0) -> tuple[list[float], float]:
+    """sb3-contrib's TRPO on one seed with the initial exploration ``std`` N m."""
     import gymnasium as gym
     from sb3_contrib import TRPO
     from stable_baselines3.common.env_util import make_vec_env
@@ -83,7 +93,7 @@ def train_sb3(seed: int) -> tuple[float, float]:
     t0 = time.perf_counter()
     model = TRPO("MlpPolicy", env, n_steps=N_STEPS, batch_size=128, gamma=0.9, gae_lambda=0.95, target_kl=0.01,
                  cg_max_steps=15, cg_damping=0.1, n_critic_updates=15, learning_rate=1e-3, use_sde=False, seed=seed,
-                 policy_kwargs={"net_arch": {"pi": [64, 64], "vf": [64, 64]}}, device="cpu")
+                 policy_kwargs={"net_arch": {"pi": [64, 64], "vf": [64, 64]}, "log_std_init": math.log(std)}, device="cpu")
     model.learn(STEPS)
     wall = time.perf_counter() - t0
     returns = []
@@ -97,44 +107,53 @@ def train_sb3(seed: int) -> tuple[float, float]:
             total += float(r)
             done = term or trunc
         returns.append(total)
-    return float(np.mean(returns)), wall
+    return returns, wall
 
 
 def main(argv=None) -> dict:
     import torch
 
+    from fluidrl.runtime import machine
+
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", type=int, default=5)
+    p.add_argument("--std", default="1,2", help="initial exploration arms, N m, comma-separated")
     p.add_argument("--out", type=Path, default=Path("outputs/bench_pendulum"))
     args = p.parse_args(argv)
     torch.set_num_threads(1)
     args.out.mkdir(parents=True, exist_ok=True)
-    rows = {"fluidrl": [], "sb3-contrib": []}
     try:
         import sb3_contrib  # noqa: F401
-        have_sb3 = True
+        trainers = {"fluidrl": train_fluidrl, "sb3-contrib": train_sb3}
     except ImportError:
-        have_sb3 = False
-    for seed in range(args.seeds):
-        with tempfile.TemporaryDirectory() as d:
-            ret, wall = train_fluidrl(seed, Path(d))
-        rows["fluidrl"].append({"seed": seed, "eval_return": ret, "wall_s": wall})
-        print(f"fluidrl     seed {seed}: eval return {ret:8.1f}  wall {wall:6.1f} s", flush=True)
-        if have_sb3:
-            ret, wall = train_sb3(seed)
-            rows["sb3-contrib"].append({"seed": seed, "eval_return": ret, "wall_s": wall})
-            print(f"sb3-contrib seed {seed}: eval return {ret:8.1f}  wall {wall:6.1f} s", flush=True)
-    summary = {}
-    for name, rs in rows.items():
-        if rs:
+        trainers = {"fluidrl": train_fluidrl}
+    arms = {}
+    for std in (float(x) for x in args.std.split(",")):
+        rows = {name: [] for name in trainers}
+        for seed in range(args.seeds):
+            for name, train in trainers.items():
+                if name == "fluidrl":
+                    with tempfile.TemporaryDirectory() as d:
+                        returns, wall = train(seed, Path(d), std)
+                else:
+                    returns, wall = train(seed, std)
+                rows[name].append({"seed": seed, "eval_return": float(np.mean(returns)), "worst_episode": float(min(returns)),
+                                   "episode_returns": returns, "wall_s": wall})
+                print(f"std {std:g} N m  {name:11s} seed {seed}: eval return {np.mean(returns):8.1f} (worst episode "
+                      f"{min(returns):7.1f})  wall {wall:6.1f} s", flush=True)
+        summary = {}
+        for name, rs in rows.items():
             r = np.array([x["eval_return"] for x in rs])
             w = np.array([x["wall_s"] for x in rs])
             summary[name] = {"median_return": float(np.median(r)), "mean_return": float(r.mean()), "min_return": float(r.min()),
-                             "max_return": float(r.max()), "median_wall_s": float(np.median(w)), "runs": rs}
-            print(f"{name:12s} median {np.median(r):8.1f}  mean {r.mean():8.1f}  range [{r.min():.1f}, {r.max():.1f}]  "
-                  f"median wall {np.median(w):.1f} s (1 torch thread)")
+                             "max_return": float(r.max()), "seeds_below_minus_250": int((r < -250).sum()),
+                             "median_wall_s": float(np.median(w)), "runs": rs}
+            print(f"std {std:g} N m  {name:11s} median {np.median(r):8.1f}  mean {r.mean():8.1f}  range [{r.min():.1f}, "
+                  f"{r.max():.1f}]  below -250: {int((r < -250).sum())}  median wall {np.median(w):.1f} s (1 torch thread)")
+        arms[f"{std:g}"] = summary
     out = {"settings": {"steps": STEPS, "n_envs": N_ENVS, "n_steps": N_STEPS, "eval_episodes": EVAL_EPISODES,
-                        "torch_threads": 1}, "results": summary}
+                        "torch_threads": 1, "initial_std_newton_metres": [float(x) for x in args.std.split(",")]},
+           "machine": machine(), "arms": arms}
     write_json_atomic(args.out / "pendulum.json", out)
     return out
 
