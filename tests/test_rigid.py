@@ -271,8 +271,8 @@ def test_reported_force_is_buoyancy_plus_added_mass_reaction():
 # ----------------------------------------------------------------------------------------------
 # case 9 with a body
 # ----------------------------------------------------------------------------------------------
-def _board_clearance(sim, board):
-    """Smallest signed gap (m) between the body and a box obstacle (negative: overlap)."""
+def _board_clearance(sim, board, b=0):
+    """Smallest signed gap (m) between member b's body and a box obstacle (negative: overlap)."""
     cx, cy = 0.5 * (board.x0 + board.x1), 0.5 * (board.y0 + board.y1)
     hx, hy = 0.5 * (board.x1 - board.x0), 0.5 * (board.y1 - board.y0)
 
@@ -282,11 +282,11 @@ def _board_clearance(sim, board):
 
     body = sim.flow.body
     if body.shape == "ball":
-        return float(box_sdf(sim.body_position[0][None])[0] - body.radius)
-    outline = sim.body_outline()[0]
+        return float(box_sdf(sim.body_position[b][None])[0] - body.radius)
+    outline = sim.body_outline()[b]
     corners = np.array([[board.x0, board.y0], [board.x1, board.y0], [board.x0, board.y1], [board.x1, board.y1]])
-    th = sim.body_angle[0]
-    rel = corners - sim.body_position[0]
+    th = sim.body_angle[b]
+    rel = corners - sim.body_position[b]
     local = np.stack([np.cos(th) * rel[:, 0] + np.sin(th) * rel[:, 1], -np.sin(th) * rel[:, 0] + np.cos(th) * rel[:, 1]], 1)
     a, w = body.arm_length, 0.5 * body.arm_width
 
@@ -351,6 +351,43 @@ def test_stability_with_body_at_large_cfl(shape, speed, cfl, steps):
     assert vmax <= 2.0 * speed
     assert lowest >= -0.02 * sim.dx     # the contact slop is 0.01 dx
     assert gap >= -0.02 * sim.dx
+
+
+def test_cross_thrown_into_the_board_corners_at_large_cfl_stays_out():
+    """The contact of case 9 with a body, short: at twice the shipped CFL (dt = TESTED_CFL dx /
+    18 m/s = 0.04 s at 160 x 96), 8 members each throw the cross 40 times from still fluid at one of
+    the guard-board's top corners (5.6 to 8 m/s, any angle, up to 8 rad/s of spin), 6 steps a throw:
+    after every step no corner of the cross is inside the board, nor a corner of the board inside
+    the cross, beyond the bound of the slow test. A cross's tip in the board's corner is a pair of
+    contacts with normals up to 180 degrees apart, which the position projection must clear too."""
+    base = SolverConfig()
+    dt = TESTED_CFL * base.dx / 18.0
+    board = Box(2.45, 0.0, 2.55, 1.0, name="board")
+    flow = cases.smoke_jet_flow(speed=18.0)
+    flow.obstacles = [board]
+    flow.body = BodySpec(shape="cross", density_ratio=1.5, position=[1.5, 1.2])
+    B = 8
+    sim = BatchSolver(dataclasses.replace(base, dt=dt), flow, B)
+    rng = np.random.default_rng(0)
+    members = np.arange(B)
+    worst, touched = np.inf, 0
+    for _ in range(40):
+        side = rng.choice([-1.0, 1.0], B)           # the board's left or right top corner
+        rise = rng.uniform(0.15, 1.3, B)            # the approach's angle above the horizontal
+        reach = rng.uniform(0.55, 0.7, B)           # start, m from the corner
+        speed = rng.uniform(5.6, 8.0, B)
+        throw = np.stack([2.5 + side * (0.05 + reach * np.cos(rise)), 1.0 + reach * np.sin(rise),
+                          rng.uniform(0.0, 2.0 * np.pi, B), -side * speed * np.cos(rise), -speed * np.sin(rise),
+                          rng.uniform(-8.0, 8.0, B)], axis=1)
+        sim.reset_members(members, body_state=throw)
+        for _ in range(6):
+            sim.step(1)
+            worst = min(worst, min(_board_clearance(sim, board, b) for b in members))
+            touched += int(sim.contact_touched[:, sim.contact_targets.index("board")].sum())
+    assert np.all(np.isfinite(sim.u)) and np.all(np.isfinite(sim.body_state))
+    print(f"closest approach of the cross to the board {worst / sim.dx:.4f} dx ({touched} member steps touching it)")
+    assert touched > 0
+    assert worst >= -0.02 * sim.dx     # the contact slop is 0.01 dx
 
 
 # ----------------------------------------------------------------------------------------------

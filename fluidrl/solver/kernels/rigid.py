@@ -24,8 +24,9 @@ Coupling, per projection:
   V = V* + M^-1 J^T q.
 
 Contacts: sequential impulses with accumulated clamping (restitution from the approach speed,
-Coulomb friction), then a position projection; the motion is sub-stepped so that a sub-step
-never moves any point of the body by more than half the thinnest body part or obstacle.
+Coulomb friction), then a position projection, repeated on the contacts found afresh until none is
+deeper than the slop; the motion is sub-stepped so that a sub-step never moves any point of the
+body by more than half the thinnest body part or obstacle.
 Contact targets are numbered 0..3 for the sides (left, right, bottom, top; every non-periodic side
 stops the body, an open one too) and 4 + k for static obstacle k.
 """
@@ -656,20 +657,90 @@ def resolve_impulses(state, param, cpts, nc, mirror, impulse, approach, touched)
             break
 
 
+PROJECT_ROUNDS = 8    # position projections (contacts found afresh after each), at most
+PROJECT_TOL = 1e-6    # depth beyond the slop a projection leaves, in units of the slop
+
+
 @njit(cache=True, fastmath=FASTMATH)
-def _project_positions(state, param, cpts, nc):
-    """Translate the body out of penetration deeper than the slop (Gauss-Seidel over contacts)."""
+def _project_positions(state, param, obs_kind, obs_geo, kinds, width, height, cpts, nc):
+    """Translate the body out of penetration deeper than the slop (m).
+
+    Each round shifts the body so that no contact in cpts is deeper than the slop (to PROJECT_TOL
+    of it) in the contacts' linearisation, then finds the contacts again at the moved position;
+    the rounds end once none of those is deeper either (or after PROJECT_ROUNDS, or where no
+    translation clears the contacts)."""
     slop = param[P_SLOP]
-    shx = 0.0
-    shy = 0.0
-    for _ in range(4):
+    tol = PROJECT_TOL * slop
+    for _ in range(PROJECT_ROUNDS):
+        # four Gauss-Seidel passes settle resting contacts, whose normals are parallel or
+        # orthogonal
+        shx = 0.0
+        shy = 0.0
+        for _ in range(4):
+            for k in range(nc):
+                d = cpts[k, 4] - (shx * cpts[k, 2] + shy * cpts[k, 3])
+                if d > slop:
+                    shx += (d - slop) * cpts[k, 2]
+                    shy += (d - slop) * cpts[k, 3]
+        excess = 0.0
         for k in range(nc):
-            d = cpts[k, 4] - (shx * cpts[k, 2] + shy * cpts[k, 3])
-            if d > slop:
-                shx += (d - slop) * cpts[k, 2]
-                shy += (d - slop) * cpts[k, 3]
-    state[0] += shx
-    state[1] += shy
+            excess = max(excess, cpts[k, 4] - (shx * cpts[k, 2] + shy * cpts[k, 3]) - slop)
+        if excess > tol:
+            # They leave a corner against a corner (a cross's tip in a box's corner) deeper than the
+            # slop: its two contacts' normals are up to 180 degrees apart, and each pass leaves
+            # cos^2 of that angle of the excess. The shortest shift that clears every contact
+            # instead: in 2D one or two contacts hold it exactly, so try every one and every pair.
+            best = np.inf
+            bx = 0.0
+            by = 0.0
+            for j in range(nc):
+                njx = cpts[j, 2]
+                njy = cpts[j, 3]
+                bj = cpts[j, 4] - slop
+                for k in range(j, nc):
+                    nkx = cpts[k, 2]
+                    nky = cpts[k, 3]
+                    bk = cpts[k, 4] - slop
+                    if k == j:
+                        sx = bj * njx
+                        sy = bj * njy
+                    else:
+                        det = njx * nky - njy * nkx
+                        if abs(det) < 1e-9:
+                            continue
+                        sx = (bj * nky - bk * njy) / det
+                        sy = (njx * bk - nkx * bj) / det
+                    norm = sx * sx + sy * sy
+                    if norm >= best:
+                        continue
+                    feasible = True
+                    for i in range(nc):
+                        if cpts[i, 4] - (sx * cpts[i, 2] + sy * cpts[i, 3]) > slop + tol:
+                            feasible = False
+                            break
+                    if feasible:
+                        best = norm
+                        bx = sx
+                        by = sy
+            if best == np.inf:
+                # no translation clears them all (the body is jammed): the passes' compromise
+                state[0] += shx
+                state[1] += shy
+                return
+            shx = bx
+            shy = by
+        if shx == 0.0 and shy == 0.0:
+            return
+        state[0] += shx
+        state[1] += shy
+        # the shift is exact only for the linearisation at the old position: a box's nearer face,
+        # the body's nearest edge and which points are within the margin change with it
+        nc = find_contacts(state, param, obs_kind, obs_geo, kinds, width, height, cpts)
+        deepest = 0.0
+        for k in range(nc):
+            deepest = max(deepest, cpts[k, 4])
+        if deepest <= slop + tol:
+            return
 
 
 @njit(cache=True, fastmath=FASTMATH)
@@ -712,7 +783,7 @@ def advance_body(state, param, obs_kind, obs_geo, kinds, mirror, width, height, 
         nc = find_contacts(state, param, obs_kind, obs_geo, kinds, width, height, cpts)
         if nc > 0:
             resolve_impulses(state, param, cpts, nc, mirror, impulse, approach, touched)
-            _project_positions(state, param, cpts, nc)
+            _project_positions(state, param, obs_kind, obs_geo, kinds, width, height, cpts, nc)
     if kinds[0] == 2:
         state[0] -= width * math.floor(state[0] / width)
     if kinds[2] == 2:
