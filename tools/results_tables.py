@@ -136,8 +136,40 @@ def sweep_table(scene: str) -> str:
     return "\n".join(rows)
 
 
+def pendulum_table() -> str:
+    """fluidrl's TRPO beside sb3-contrib's on Pendulum-v1, per initial exploration: the bench's
+    summary and every seed; the 50-episode diagnosis of the final policies beneath it."""
+    d = json.loads((ROOT / "docs/results/pendulum.json").read_text())
+    rows = ["| initial std (N m) | trainer | median | mean | range | seeds below -250 | median wall (s) | per seed |",
+            "| --- | --- | ---: | ---: | --- | ---: | ---: | --- |"]
+    for std, arm in d["arms"].items():
+        for name, s in arm.items():
+            per = ", ".join(f"{r['eval_return']:.0f}" for r in s["runs"])
+            rows.append(f"| {std} | {name} | {s['median_return']:.1f} | {s['mean_return']:.1f} | "
+                        f"[{s['min_return']:.1f}, {s['max_return']:.1f}] | {s['seeds_below_minus_250']} | "
+                        f"{s['median_wall_s']:.1f} | {per} |")
+    m = d["machine"]
+    rows.append(f"\n{d['settings']['eval_episodes']} episodes a seed (seeds 0..{d['settings']['eval_episodes'] - 1}), mean "
+                f"action; {m.get('cpu_model', '?')}, {d['settings']['torch_threads']} torch thread, {m.get('date', '?')} "
+                f"(`docs/results/pendulum.json`).")
+    diag_path = ROOT / "docs/results/pendulum/diagnosis.json"
+    if diag_path.is_file():
+        g = json.loads(diag_path.read_text())
+        rows += ["", "| arm (final policy of each training seed, 50 episodes) | seeds | failed swing-ups | mean of 50, per seed |",
+                 "| --- | ---: | ---: | --- |"]
+        for name, rs in g["arms"].items():
+            failed = sum(r["failed_swing_ups"] or 0 for r in rs)
+            per = ", ".join(f"{r['all50']:.0f}" for r in rs)
+            rows.append(f"| {name} | {len(rs)} | {failed} / {50 * len(rs)} | {per} |")
+        gm = g["machine"]
+        rows.append(f"\n{g['protocol']} ({gm.get('cpu_model', '?')}, {gm.get('date', '?')}; "
+                    f"`docs/results/pendulum/diagnosis.json`).")
+    return "\n".join(rows)
+
+
 TABLES = {"README.md": {"learned": learned_table},
-          "docs/training.md": {"balance_smoke_ball_seeds": lambda: seeds_table("balance_smoke_ball")},
+          "docs/training.md": {"balance_smoke_ball_seeds": lambda: seeds_table("balance_smoke_ball"),
+                               "pendulum": pendulum_table},
           "docs/sweep.md": {"sweep_balance_smoke_ball": lambda: sweep_table("balance_smoke_ball")}}
 """file -> table name -> its generator."""
 
