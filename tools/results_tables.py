@@ -160,7 +160,8 @@ def pendulum_table() -> str:
         for name, rs in g["arms"].items():
             failed = sum(r["failed_swing_ups"] or 0 for r in rs)
             per = ", ".join(f"{r['all50']:.0f}" for r in rs)
-            rows.append(f"| {name} | {len(rs)} | {failed} / {50 * len(rs)} | {per} |")
+            cell = name.replace("|", "\\|")   # a pipe inside a cell would split it
+            rows.append(f"| {cell} | {len(rs)} | {failed} / {50 * len(rs)} | {per} |")
         gm = g["machine"]
         rows.append(f"\n{g['protocol']} ({gm.get('cpu_model', '?')}, {gm.get('date', '?')}; "
                     f"`docs/results/pendulum/diagnosis.json`).")

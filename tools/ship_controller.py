@@ -38,7 +38,7 @@ def record(run: Path, name: str, command: str, metrics: str, note: str) -> dict:
         "mode": meta["mode"], "iteration": meta["iteration"], "metric": meta["metric"], "score": meta["score"],
         "validation": {"episodes": summary["train"]["eval_episodes"], "seed": summary["train"]["eval_seed"],
                        "chose": f"best of {summary['iterations'] // summary['train']['eval_every']} evaluations "
-                                f"x 2 modes (score biased upwards: it is the chosen one)"},
+                                f"x 2 modes (an optimistic score: it is the chosen one)"},
         "test": {"episodes": test["episodes"], "seed": test["seed"], "mode": test["mode"], "iteration": test["iteration"],
                  "metrics": test["metrics"],
                  "protocol": f"{test['episodes']} episodes from seed {test['seed']} (never used for a choice), "

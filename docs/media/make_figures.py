@@ -20,7 +20,6 @@ import sys
 import tempfile
 from pathlib import Path
 
-import imageio.v2 as imageio
 import imageio.v3 as iio
 import numpy as np
 
@@ -65,7 +64,7 @@ def figures(name: str) -> list[Path]:
     with tempfile.TemporaryDirectory() as tmp:
         subprocess.run([_fluidrl(), *PLAY, f"controller={name}", f"hydra.run.dir={tmp}"], check=True)
         mp4 = Path(tmp) / "play.mp4"
-        frames = list(imageio.get_reader(mp4))
+        frames = list(iio.imread(mp4))   # a stack of (H, W, 3) frames; the v2 reader reports no length
         out = [HERE / f"{name}.png"]
         with atomic_path(out[0], keep_suffix=True) as tmp_png:
             iio.imwrite(tmp_png, strip(frames, STRIP_S, FPS))

@@ -140,8 +140,8 @@ def run(train: TrainConfig, algo: AlgoConfig, policy: PolicyConfig, scene, rewar
         field_writer.close()
     if plotted[0] != trainer.iteration:   # the last iteration's evaluation drew it already
         plot_learning_curve(trainer.history, out / "learning_curve.png", title, metric)
-    summary = _summary(trainer, train, scene, out, {"threads": threads, "policy": policy, "algo": algo, "reward": reward,
-                                                      "eval_reward": eval_reward or reward})
+    summary = _summary(trainer, train, scene, out, {"train": train, "threads": threads, "policy": policy, "algo": algo,
+                                                      "reward": reward, "eval_reward": eval_reward or reward})
     write_json_atomic(out / "train.json", summary)
     ev = summary["eval"]
     line = ", ".join(f"{k} {ev[k]:.3g} [{ev[k + '_low']:.3g}, {ev[k + '_high']:.3g}]" for k in ev

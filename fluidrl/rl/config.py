@@ -152,7 +152,7 @@ class TrainConfig:
     eval_episodes: int = 20
     eval_seed: int = 0
     """Validation episode k starts from seed eval_seed + k (training seeds are >= 2^31: disjoint).
-    The validation evaluations choose ``best.pt``, so their score of it is biased upwards."""
+    The validation evaluations choose ``best.pt``, so their score of it is optimistic."""
     test_episodes: int = 20
     """Episodes the kept controller (``best.pt``, in its mode) is scored on once, when the run
     ends: the test set, never used for a choice (0: no test)."""
