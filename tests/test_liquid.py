@@ -329,10 +329,42 @@ def test_liquid_refuses_what_it_cannot_do(key, change):
         BatchSolver(cfg, FlowSpec(liquid=LiquidSpec(depth=0.5)), 1)
 
 
+
+def test_the_float_valve_closes_the_spout_at_the_volume_it_is_given():
+    """A closed 5 m x 3 m tank, no drains, a 14 m/s inflow jet always on (3.36 m^2/s, which fills
+    the tank in ~4 s): with ``max_volume`` the spout closes at it, so the volume stops there
+    (within one step's inflow, 2 r U dt, and the level set's own correction), the jet injects
+    nothing while it is closed, and without it the volume goes past the same mark."""
+    config = _liquid(nx=80, ny=48)
+    jet = JetSpec(side="bottom", radius=0.12, speed=14.0, model="inflow")
+
+    def run(max_volume: float, steps: int = 250):
+        sim = BatchSolver(config, FlowSpec(jets=[jet], liquid=LiquidSpec(depth=0.3, max_volume=max_volume)), 1)
+        sim.jet_on[:] = 1.0
+        volumes, injected = [], []
+        for _ in range(steps):
+            sim.step(1)
+            volumes.append(float(sim.liquid_volume()[0]))
+            injected.append(float(sim.liquid_stats[0, lk.LS_INJECTED]))
+        return np.array(volumes), np.array(injected)
+
+    cap = 8.0
+    volumes, injected = run(cap)
+    per_step = 2 * jet.radius * jet.speed * config.dt
+    closed = volumes[:-1] >= cap
+    print(f"valve at {cap} m^2: largest volume {volumes.max():.3f} m^2, closed in {closed.sum()} of {len(closed)} steps")
+    assert volumes.max() <= cap + 1.5 * per_step
+    assert closed.sum() > 50
+    assert np.all(np.diff(injected)[closed] == 0.0)
+    assert run(0.0)[0].max() > cap + 2.0
+
+
 @pytest.mark.parametrize("liquid,key", [
     (LiquidSpec(depth=5.0), "scene.liquid.depth"),
     (LiquidSpec(), "scene.liquid"),
     (LiquidSpec(depth=0.5, drains=[Box(1.0, 0.0, 0.5, 0.1)]), r"scene.liquid.drains\[0\]"),
+    (LiquidSpec(depth=0.5, max_volume=1.0), "scene.max_liquid_volume"),
+    (LiquidSpec(depth=0.5, max_volume=20.0), "scene.max_liquid_volume"),
 ])
 def test_bad_liquid_spec_names_the_key(liquid, key):
     with pytest.raises(ConfigError, match=key):

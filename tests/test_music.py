@@ -351,3 +351,32 @@ HIT_BAR = 0.06
 """The scripted baseline's threshold, about half of what it measures: mean share of notes hit in their
 window over seeds 0-7 at 160 x 96 (measured 0.125 = 3 of 24 notes; seeds 0-19 at 80 x 48: 0.15,
 docs/games.md; a random controller: 0, it drops the ball within ~0.6 s)."""
+
+
+# ------------------------------------------------------------------------------------------------
+# long episodes of the liquid
+# ------------------------------------------------------------------------------------------------
+def test_the_jet_held_on_under_the_ball_for_long_keeps_the_tank_from_filling():
+    """The jet on in every step and kept under the ball, 2 members for 800 steps (16 s, longer than
+    an episode's 10 s, without the episode's end): what the drains under the pads do not take
+    brings the liquid to the float valve (``scene.max_liquid_volume``), the spout closes there
+    and the run stays finite. Without the valve such a member stayed near 12.3 of the 13.3 m^2
+    the pads leave until its solve diverged (an evaluation of a trained policy, the ball sunk
+    onto the spout). ~15 s at 80 x 48."""
+    sc = make_scene("music", FAST + ["solver.nx=80", "solver.ny=48"], batch=2)
+    sim, cap = sc.sim, sc.config.max_liquid_volume
+    rng = np.random.default_rng(0)
+    volumes = []
+    for k in range(800):
+        sim.jet_position[:, 0] = (sim.body_state[:, 0] + rng.normal(0.0, 0.05, 2)) % sc.width
+        sim.jet_tilt[:, 0] = 0.3 * np.sin(0.01 * k + np.arange(2))
+        sim.jet_on[:] = 1.0
+        sim.step(1)   # a blow-up raises BlowUpError
+        volumes.append(sim.liquid_volume().copy())
+    volumes = np.array(volumes)
+    jet = sc.flow.jets[0]
+    print(f"largest volume per member {volumes.max(axis=0).round(3)} m^2 (valve {cap} m^2), "
+          f"at the valve in {(volumes >= cap).sum(axis=0)} steps")
+    assert cap > 0.0
+    assert (volumes >= cap).any()
+    assert volumes.max() <= cap + 1.5 * 2 * jet.radius * jet.speed * sim.dt

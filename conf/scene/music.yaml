@@ -42,6 +42,10 @@ scene:
                               # the floor, where the wrapping jet would pass under it and lose its liquid (a spout under
                               # a drain blew up); the jet always on: 2.7-11 m^2 over 10 s, of the 13.3 m^2 the pads leave
     - {x0: 0.0, y0: 2.5, x1: 5.0, y1: 2.6, name: under_pads}
+  max_liquid_volume: 10.0     # m^2; not in the paper: the spout closes while the liquid holds this much (a float valve),
+                              # 3.3 m^2 short of the 13.3 the pads leave: the jet held on under the ball for 10 s can
+                              # bring 11 m^2 the drains do not take, and a tank with no air left cannot take an inflow
+                              # (an evaluation at 12.4 m^2 diverged, kinetic energy 8e14)
   jet_defaults:               # the jet's values
     side: bottom
     track: [0.0, 5.0]         # [a_jet, b_jet] = [0, W] (Table 2); not in the paper: the position wraps at the seam

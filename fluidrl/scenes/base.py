@@ -61,6 +61,9 @@ class SceneConfig:
     """Liquid only: initial pool depth, m."""
     drains: list[Box] = field(default_factory=list)
     """Liquid only: regions emptied every step, so the jets cannot fill the tank."""
+    max_liquid_volume: float = 0.0
+    """Liquid only: the volume (m^2) at which the jets' spouts close until it falls (0: never);
+    ``LiquidSpec.max_volume``."""
     init_box: list[float] = field(default_factory=lambda: [2.5, 2.5, 1.5, 1.5])
     """[x0, x1, y0, y1]: the body's initial centre is uniform in this box, m."""
     init_speed: float = 0.0
@@ -187,7 +190,8 @@ class Scene(SceneBase, abstract=True):
         """Boundaries, jets, body, liquid and the obstacles of :meth:`obstacles`."""
         c = config
         sides = {s: Boundary(kind=getattr(c, s)) for s in SIDES}
-        liquid = LiquidSpec(depth=c.liquid_depth, drains=list(c.drains)) if c.fluid == "liquid" else None
+        liquid = (LiquidSpec(depth=c.liquid_depth, drains=list(c.drains), max_volume=c.max_liquid_volume)
+                  if c.fluid == "liquid" else None)
         return FlowSpec(**sides, obstacles=cls.obstacles(config, solver.width), jets=[j.spec() for j in c.jets],
                         body=dataclasses.replace(c.body), liquid=liquid, name=c.name)
 

@@ -463,6 +463,7 @@ class BatchSolver:
         self._lq[lk.Q_VOLUME] = float(lc.volume_correction)
         self._lq[lk.Q_PUSH_ONLY] = float(lc.push_only)
         self._lq[lk.Q_MAX_OUTER] = lc.max_active_set_rounds
+        self._lq[lk.Q_MAX_VOLUME] = liquid.max_volume if liquid is not None else 0.0
         if liquid is None:
             one = (B, 1, 1)
             self._src, self._area, self._ox, self._oy, self._gx, self._gy, self._dist, self._pin = (

@@ -200,6 +200,11 @@ class LiquidSpec:
     drains: list = field(default_factory=list)
     """Regions (Box, m) where liquid leaves the domain: every cell whose centre lies inside is
     emptied each step (a hole in the floor, say), so jets cannot fill the tank."""
+    max_volume: float = 0.0
+    """Liquid volume (m^2 of the 2D domain) at or above which the liquid jets' spouts close (a
+    float valve; 0: never). Without it an inflow jet whose liquid the drains do not take fills the
+    tank: with no air left the incompressible liquid has nowhere to put the inflow, and the
+    pressure solve diverges."""
 
     def validate(self, width: float, height: float) -> None:
         _check(0.0 <= self.depth < height, "scene.liquid.depth", f"in [0, {height:g}) m", self.depth)
@@ -211,6 +216,9 @@ class LiquidSpec:
                        "a box with x1 > x0 and y1 > y0", (bx.x0, bx.y0, bx.x1, bx.y1))
         _check(self.depth > 0.0 or bool(self.blocks), "scene.liquid", "a pool depth > 0 or at least one block",
                self.depth)
+        _check(self.max_volume == 0.0 or self.depth * width < self.max_volume < width * height, "scene.max_liquid_volume",
+               f"0 (no limit) or in ({self.depth * width:g}, {width * height:g}) m^2: above the initial pool, below "
+               "the domain's area", self.max_volume)
 
 
 @dataclass

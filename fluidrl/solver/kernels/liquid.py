@@ -56,7 +56,8 @@ Q_REINIT = 3         # 1: reinitialise in this step's maintenance
 Q_VOLUME = 4         # 1: correct the volume to the target
 Q_PUSH_ONLY = 5      # 1: the push-only (wall-separating) condition at the body
 Q_MAX_OUTER = 6      # active-set rounds at most
-NQ = 7
+Q_MAX_VOLUME = 7     # liquid volume at which the jets' spouts close, m^2 (0: never)
+NQ = 8
 
 
 @njit(cache=True, inline="always")

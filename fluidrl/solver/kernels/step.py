@@ -23,8 +23,10 @@ from fluidrl.solver.kernels.liquid import (
     LS_PINNED,
     LS_ROUNDS,
     LS_SURFACE,
+    LS_VOLUME,
     Q_LAYERS,
     Q_MAX_OUTER,
+    Q_MAX_VOLUME,
     Q_PUSH_ONLY,
     Q_THETA_MIN,
     classify,
@@ -256,10 +258,14 @@ def advance_member(b, fluid, pressure, jets, body, liquid, books, params, prof):
     if do_jets:
         # a liquid jet's emission marks its source cells, which the liquid's maintenance fills
         emit_into = src[b] if do_liquid else cur_c
+        on = jet_on[b]
+        if do_liquid and liquid.lq[Q_MAX_VOLUME] > 0.0 and liquid.lstats[b, LS_VOLUME] >= liquid.lq[Q_MAX_VOLUME]:
+            # the float valve: a tank left without air has nowhere to put an inflow (the solve diverges)
+            on = np.zeros_like(on)
         injected[b] = apply_jets(un, vn, emit_into, do_density, us_u[b], us_v[b], tang[b],
                                  tmask[b],
                                  tang_base, tmask_base, wx[b], wy[b], jet_side, jet_radius, jet_speed, jet_model,
-                                 jet_depth, jet_tau, jet_emit, jet_pos[b], jet_tilt[b], jet_on[b],
+                                 jet_depth, jet_tau, jet_emit, jet_pos[b], jet_tilt[b], on,
                                  kinds, dt, dx, nx, ny)
     t1 = now_ns()
     if do_jets:
