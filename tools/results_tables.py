@@ -73,12 +73,18 @@ def learned_table() -> str:
     return "\n".join(rows)
 
 
-def seeds_table(scene: str) -> str:
-    """One study's seeds: validation (the best evaluation, which chose best.pt) and test, budget and time."""
+def seeds_table(scene: str, extra: tuple[str, ...] = ()) -> str:
+    """One study's seeds: validation (the best evaluation, which chose best.pt) and test, budget and
+    time; ``extra``: more test metrics, each a column (the scripted and random rows have them too)."""
     learn, machine = _study(STUDIES[scene])
     m = learn["metric"]
+
+    def extras(metrics: dict) -> str:
+        return "".join(f" {_cell(metrics[k]) if k in metrics else ''} |" for k in extra)
+
     rows = [f"| seed | iterations | samples | compute (min) | chosen: mode @ iteration | validation {m} (chose it) | "
-            f"test {m} | test success |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+            f"test {m} | test success |" + "".join(f" test {k} |" for k in extra),
+            "| --- | --- | --- | --- | --- | --- | --- | --- |" + " --- |" * len(extra)]
     for s, r in learn["seeds"].items():
         t = r.get("test")
         if not t:
@@ -87,10 +93,11 @@ def seeds_table(scene: str) -> str:
         val = f"{best[m]:.3g} [{best['low']:.3g}, {best['high']:.3g}]" if best else ""
         succ = t["metrics"].get("success")
         rows.append(f"| {s} | {r['iterations']} | {r['samples']:,} | {r['wall_s'] / 60:.1f} | {t['mode']} @ {t['iteration']} "
-                    f"| {val} | {_cell(t['metrics'][m])} | {f'{succ[0] * 20:.0f}/20' if succ else ''} |")
+                    f"| {val} | {_cell(t['metrics'][m])} | {f'{succ[0] * 20:.0f}/20' if succ else ''} |"
+                    + extras(t["metrics"]))
     for name, b in learn.get("baselines", {}).items():
         succ = b.get("success")
-        rows.append(f"| {name} | | | | | | {_cell(b[m])} | {f'{succ[0] * 20:.0f}/20' if succ else ''} |")
+        rows.append(f"| {name} | | | | | | {_cell(b[m])} | {f'{succ[0] * 20:.0f}/20' if succ else ''} |" + extras(b))
     rows.append(f"\n{machine.get('cpu_model', '?')}, {machine.get('cores', '?')} cores, {machine.get('date', '?')}; "
                 f"overrides: {' '.join(learn['overrides']) or 'none'}.")
     return "\n".join(rows)

@@ -480,12 +480,14 @@ def reinitialise(phi, dist, fixed, area, layers, band, dx, nx, ny, periodic_x):
 
 @njit(cache=True, fastmath=FASTMATH)
 def correct_volume(phi, area, target, dx, nx, ny):
-    """Shift phi so the liquid volume equals target (two Newton steps on the uniform shift);
-    returns the volume before the shift minus target, m^2 (the level set's own loss or gain)."""
+    """Shift phi so the liquid volume equals target (Newton steps on the uniform shift: two, and
+    up to six where the surface's length changes across the shift, until within 1e-12 of the
+    target, relative); returns the volume before the shift minus target, m^2 (the level set's own
+    loss or gain)."""
     vol, length = liquid_volume(phi, area, dx, nx, ny)
     err0 = vol - target
-    for _ in range(2):
-        if length <= 0.0:
+    for k in range(6):
+        if length <= 0.0 or (k >= 2 and abs(vol - target) <= 1e-12 * abs(target)):
             break
         shift = (vol - target) / length
         for j in range(1, ny + 1):
