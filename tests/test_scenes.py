@@ -94,6 +94,20 @@ def test_a_cross_targets_both_spins_by_the_parity_of_its_episode_seed() -> None:
     assert m[1]["spin_error_minus"] == m[1]["spin_error"] and m[1]["distance_minus"] == m[1]["distance"]
 
 
+def test_an_evaluation_summarises_each_spin_sign_over_its_own_episodes() -> None:
+    """An evaluation from an even seed starts with a + episode; its summary still carries the -
+    episodes' metrics (keys that some episodes lack are kept), each the mean of its own sign's."""
+    from fluidrl.scenes.env import random_controller
+    from fluidrl.scenes.evaluate import evaluate
+
+    sc = make_scene("balance_smoke_cross", FAST + ["scene.steps=4"], batch=4)
+    ev = evaluate(sc, [random_controller(0)], seed=10)
+    for sign in ("plus", "minus"):
+        own = [e[f"spin_error_{sign}"] for e in ev.episodes if f"spin_error_{sign}" in e]
+        assert len(own) == 2
+        assert ev.summary[f"spin_error_{sign}"][0] == pytest.approx(np.mean(own))
+
+
 # ------------------------------------------------------------------------------------------------
 # Eq. 5 on constructed states
 # ------------------------------------------------------------------------------------------------

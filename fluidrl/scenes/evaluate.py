@@ -85,6 +85,8 @@ def evaluate(scene: SceneBase, controllers: list, seed: int = 0, on_step=None, o
                 on_episode(int(b), metrics[b])
     wall = time.perf_counter() - t0
     episodes = [m for m in metrics if m is not None]
-    summary = {k: interval([e[k] for e in episodes if k in e], binary=k in scene.binary_metrics)
-               for k in episodes[0]}
+    # every key any episode has, in the order of first appearance: some belong to some episodes
+    # only (a cross's spin_error_minus, music's timing_error), and episode 0 may lack them
+    keys = list(dict.fromkeys(k for e in episodes for k in e))
+    summary = {k: interval([e[k] for e in episodes if k in e], binary=k in scene.binary_metrics) for k in keys}
     return Evaluation(episodes=episodes, summary=summary, env_steps_per_s=steps / wall)
