@@ -11,7 +11,7 @@ defaults:
   - _self_
 
 algo:
-  iterations: 90            # each job 720k samples (the recipe since trains 150)
+  iterations: 90            # 720k samples a job (the recipe itself trains 150)
 
 hydra:
   sweeper:

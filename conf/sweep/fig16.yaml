@@ -17,7 +17,7 @@ scene:
   init_box: [2.0, 3.0, 1.3, 1.6]  # the larger ball's centre must start in reach of the jet and clear of the walls
 
 algo:
-  iterations: 90            # fluidrl train's recipe budget
+  iterations: 90            # 720k samples a job, the budget of the comparison in docs/sweep.md
 
 hydra:
   sweeper:
