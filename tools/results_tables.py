@@ -27,7 +27,8 @@ PAPER_TABLE_1 = {"balance_liquid_ball": "2.5 h", "balance_smoke_ball": "6.5 h", 
                  "music": "16 h", "shallow_water": "20 h"}
 """The paper's Table 1: training time until convergence, on 32 cores and a GPU."""
 
-STUDIES = {"balance_smoke_ball": "docs/results/learn_balance/recipe/bench.json"}
+STUDIES = {"balance_smoke_ball": "docs/results/learn_balance/recipe/bench.json",
+           "balance_smoke_cross": "docs/results/learn_balance/smoke_cross/bench.json"}
 """scene -> the learn study whose seeds are the scene's row."""
 
 SCENE_ORDER = ("balance_smoke_ball", "balance_smoke_cross", "balance_liquid_ball", "balance_liquid_cross",
@@ -103,6 +104,25 @@ def seeds_table(scene: str, extra: tuple[str, ...] = ()) -> str:
     return "\n".join(rows)
 
 
+SPINS = {"balance_smoke_cross": "docs/results/learn_balance/smoke_cross/spins.json"}
+"""scene -> each controller of its study re-played on the test episodes by ``fluidrl play`` (``play.json``
+summaries), for the metrics of each target spin's episodes apart."""
+
+
+def spins_table(scene: str) -> str:
+    """Each controller of a cross study on each target spin's test episodes (+1 rad/s from the even
+    seeds, -1 from the odd): distance to c* and spin error, mean and 95 % interval of 10 episodes."""
+    d = json.loads((ROOT / SPINS[scene]).read_text())
+    keys = ("distance_plus", "spin_error_plus", "distance_minus", "spin_error_minus", "distance", "success")
+    rows = ["| controller | distance, +1 rad/s (m) | spin error, +1 | distance, -1 rad/s (m) | spin error, -1 | "
+            "distance, all (m) | within 0.3 m |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for name, summary in d["controllers"].items():
+        cells = [_cell(summary[k]) for k in keys[:-1]]
+        rows.append(f"| {name} | {' | '.join(cells)} | {summary['success'][0] * 20:.0f}/20 |")
+    m = d["machine"]
+    rows.append(f"\n{d['protocol']} ({m.get('cpu_model', '?')}, {m.get('date', '?')}).")
+    return "\n".join(rows)
+
 SWEEPS = {"balance_smoke_ball": "docs/results/sweep/balance_smoke_ball"}
 """scene -> the committed directory of its ``fluidrl sweep`` (summary.json, timing.json, each job's metrics)."""
 
@@ -177,6 +197,8 @@ def pendulum_table() -> str:
 
 TABLES = {"README.md": {"learned": learned_table},
           "docs/training.md": {"balance_smoke_ball_seeds": lambda: seeds_table("balance_smoke_ball"),
+                               "balance_smoke_cross_seeds": lambda: seeds_table("balance_smoke_cross", ("spin_error",)),
+                               "balance_smoke_cross_spins": lambda: spins_table("balance_smoke_cross"),
                                "pendulum": pendulum_table},
           "docs/sweep.md": {"sweep_balance_smoke_ball": lambda: sweep_table("balance_smoke_ball")}}
 """file -> table name -> its generator."""
