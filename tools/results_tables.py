@@ -163,6 +163,20 @@ def sweep_table(scene: str) -> str:
     return "\n".join(rows)
 
 
+def launchers_table() -> str:
+    """The same sweep under each Hydra launcher: wall time of the whole ``fluidrl sweep`` command."""
+    d = json.loads((ROOT / "docs/results/sweep/launchers.json").read_text())
+    runs = d["runs"]
+    base = runs["basic"]["wall_s"]
+    rows = ["| launcher | command | exit | wall (min) | against basic |", "| --- | --- | ---: | ---: | ---: |"]
+    rows += [f"| {name} | `{r['command']}` | {r['rc']} | {r['wall_s'] / 60:.1f} | {r['wall_s'] / base:.2f} |"
+             for name, r in runs.items()]
+    m = d["machine"]
+    rows.append(f"\n{d['grid']}, each job cut to {', '.join(d['cut'][:5])}; one run each, back to back "
+                f"({m.get('cpu_model', '?')}, {m.get('cores', '?')} cores, {m.get('date', d['date'])}).")
+    return "\n".join(rows)
+
+
 def pendulum_table() -> str:
     """fluidrl's TRPO beside sb3-contrib's on Pendulum-v1, per initial exploration: the bench's
     summary and every seed; the 50-episode diagnosis of the final policies beneath it."""
@@ -200,7 +214,8 @@ TABLES = {"README.md": {"learned": learned_table},
                                "balance_smoke_cross_seeds": lambda: seeds_table("balance_smoke_cross", ("spin_error",)),
                                "balance_smoke_cross_spins": lambda: spins_table("balance_smoke_cross"),
                                "pendulum": pendulum_table},
-          "docs/sweep.md": {"sweep_balance_smoke_ball": lambda: sweep_table("balance_smoke_ball")}}
+          "docs/sweep.md": {"sweep_balance_smoke_ball": lambda: sweep_table("balance_smoke_ball"),
+                            "sweep_launchers": launchers_table}}
 """file -> table name -> its generator."""
 
 
