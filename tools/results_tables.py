@@ -113,15 +113,16 @@ def spins_table(scene: str) -> str:
     """Each controller of a cross study on each target spin's test episodes (+1 rad/s from the even
     seeds, -1 from the odd): distance to c* and spin error, mean and 95 % interval of 10 episodes."""
     d = json.loads((ROOT / SPINS[scene]).read_text())
-    keys = ("distance_plus", "spin_error_plus", "distance_minus", "spin_error_minus", "distance", "success")
+    keys = ("distance_plus", "spin_error_plus", "distance_minus", "spin_error_minus", "distance")
     rows = ["| controller | distance, +1 rad/s (m) | spin error, +1 | distance, -1 rad/s (m) | spin error, -1 | "
             "distance, all (m) | within 0.3 m |", "| --- | --- | --- | --- | --- | --- | --- |"]
     for name, summary in d["controllers"].items():
-        cells = [_cell(summary[k]) for k in keys[:-1]]
-        rows.append(f"| {name} | {' | '.join(cells)} | {summary['success'][0] * 20:.0f}/20 |")
+        cells = " | ".join(_cell(summary[k]) for k in keys)
+        rows.append(f"| {name} | {cells} | {summary['success'][0] * 20:.0f}/20 |")
     m = d["machine"]
     rows.append(f"\n{d['protocol']} ({m.get('cpu_model', '?')}, {m.get('date', '?')}).")
     return "\n".join(rows)
+
 
 SWEEPS = {"balance_smoke_ball": "docs/results/sweep/balance_smoke_ball"}
 """scene -> the committed directory of its ``fluidrl sweep`` (summary.json, timing.json, each job's metrics)."""
@@ -199,7 +200,7 @@ def pendulum_table() -> str:
         rows += ["", "| arm (final policy of each training seed, 50 episodes) | seeds | failed swing-ups | mean of 50, per seed |",
                  "| --- | ---: | ---: | --- |"]
         for name, rs in g["arms"].items():
-            failed = sum(r["failed_swing_ups"] or 0 for r in rs)
+            failed = sum(r["failed_swing_ups"] for r in rs)
             per = ", ".join(f"{r['all50']:.0f}" for r in rs)
             cell = name.replace("|", "\\|")   # a pipe inside a cell would split it
             rows.append(f"| {cell} | {len(rs)} | {failed} / {50 * len(rs)} | {per} |")

@@ -10,4 +10,4 @@ reward:
   w_theta_dot: 0.5          # Table 2's w_theta_dot / w_c (5 / 10) at the recipe's w_c = 1
 algo:
   iterations: 200           # K (Table 2: 2000); not the paper's: 1.6 M samples, 16 minutes of compute on 2 cores at 80 x 48
-                            # (seed 2, idle machine); not enough: 0.39-0.71 m from c* on seeds 0-2 (docs/training.md)
+                            # (seed 2, the least shared); not enough: 0.39-0.71 m from c* on seeds 0-2 (docs/training.md)
