@@ -74,6 +74,36 @@ def test_winwin_board_hit_is_penalised_and_a_fall_ends_the_episode() -> None:
     assert sc.episode_metrics(1)["fell"] == 1.0 and sc.episode_metrics(0)["fell"] == 0.0
 
 
+def test_winwin_training_options_pay_eq6_as_printed_free_the_board_and_shape_to_a_telescoping_sum() -> None:
+    """The training options of Eq. 6 (conf/reward/winwin.yaml): ``side=every_step`` pays w_side
+    exp(|v_x|) on every step whatever the crossing; ``hit=floor`` leaves a board touch unpaid and
+    still pays the floor; ``w_shape`` pays w_shape (phi' - phi), whose sum over any path is
+    w_shape (phi(end) - phi(start)) (Ng, Harada & Russell 1999), with phi 0 on the crossing point."""
+    sc = _scene("ballgame_winwin", batch=2, extra=["reward.side=every_step", "reward.hit=floor"])
+    ev = _no_events(sc)
+    ev["touch_board"][0] = 1.0
+    ev["touch_bottom"][1] = 1.0
+    sc.sim.body_state[:, 3] = [1.5, -0.5]
+    terms, terminated = sc.task_step(ev)
+    w = sc.reward_weights
+    np.testing.assert_allclose(terms["side"][:, 0], w.w_side * np.exp([1.5, 0.5]))
+    np.testing.assert_allclose(terms["hit"][:, 0], [0.0, w.w_hit])
+    assert list(terminated) == [False, True]
+
+    sc = _scene("ballgame_winwin", batch=1, extra=["reward.w_shape=2.0"])
+    phi0 = float(sc.potential()[0])
+    path = [(1.0, 2.0), (1.8, 2.3), (2.5, 1.9), (2.5, 1.9), (3.1, 2.4)]
+    total = 0.0
+    for x, y in path:
+        sc.sim.body_state[:, :2] = (x, y)
+        total += float(sc.task_step(_no_events(sc))[0]["shape"][0, 0])
+    np.testing.assert_allclose(total, 2.0 * (float(sc.potential()[0]) - phi0), rtol=1e-12)
+    sc.sim.body_state[:, :2] = (2.5, 5 / 3 + sc.config.body.bounding_radius + 0.2)
+    assert sc.potential()[0] == 0.0
+    plain = _scene("ballgame_winwin")
+    assert "shape" not in plain.task_step(_no_events(plain))[0]
+
+
 @pytest.mark.parametrize(("target", "x", "loser"), [
     ("bottom", 1.0, 0), ("bottom", 4.0, 1), ("left", 0.3, 0), ("right", 4.7, 1),
     ("board", 2.3, 0), ("board", 2.7, 1), (None, 2.0, -1)])

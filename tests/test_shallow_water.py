@@ -245,6 +245,47 @@ def test_fixed_targets():
     assert np.array_equal(first, sc.target) and not np.array_equal(first[0], first[1])
 
 
+def test_trained_on_fixed_targets_it_is_scored_on_fresh_ones_and_on_its_own():
+    """A scene trained on fixed targets (the recipe) is evaluated on fresh targets (drawn from each
+    episode's seed) and under ``targets_`` on the training targets: evaluation member b gets
+    training member b's target, whatever the seed."""
+    from fluidrl.app import make_scene
+    from fluidrl.scenes.shallow_water import ShallowWaterScene
+
+    train = make_scene("shallow_water", SMALL + ["scene.fixed_targets=true"], batch=3)
+    train.reset([0, 1, 2], [2**31, 2**31 + 1, 2**31 + 2])
+    configs = ShallowWaterScene.evaluation_configs(train.config)
+    assert set(configs) == {"", "targets_"}
+    assert not configs[""].fixed_targets and configs["targets_"].fixed_targets
+    fresh = ShallowWaterScene(configs[""], train.reward_weights, train.solver_config, batch=3)
+    own = ShallowWaterScene(configs["targets_"], train.reward_weights, train.solver_config, batch=3)
+    fresh.reset([0, 1, 2], [1000000, 1000001, 1000002])
+    own.reset([0, 1, 2], [1000000, 1000001, 1000002])
+    assert np.array_equal(own.target, train.target)
+    assert not np.isclose(fresh.target[:, :2], train.target[:, :2]).any()
+    untrained = make_scene("shallow_water", SMALL, batch=1).config
+    assert set(ShallowWaterScene.evaluation_configs(untrained)) == {""}
+
+
+def test_kappa_study_floods_and_drains_the_crest_without_a_runaway_at_any_depth():
+    """The bench's kappa study, cut to 15 + 15 env steps: at every desingularisation depth and both
+    grids the flood over the dry crest and its drain stay finite and slower than twice the dam-break
+    front's 2 sqrt(g D_src) (Ritter; the KP07 scheme's thin layers ran away to 2000 m/s at 1e-4 m)."""
+    from fluidrl.app.scene import compose_scene
+    from fluidrl.bench.shallow_bench import KAPPAS, _kappa
+
+    cfgs = compose_scene("shallow_water", ["solver.threads=1"])
+    res = _kappa(cfgs, episodes=1, flood_steps=15, drain_steps=15)
+    front = 2.0 * np.sqrt(9.81 * cfgs[0].source_max)
+    assert set(res["grids"]) == {"80x48", "160x96"}
+    for rows in res["grids"].values():
+        assert [r["kappa"] for r in rows] == list(KAPPAS)
+        for r in rows:
+            assert "blew_up" not in r, r
+            assert 0.0 < r["max_speed"] < 2.0 * front, r
+    assert all("scripted_success" in r for r in res["grids"]["80x48"])
+
+
 def test_kp07_reference_scene_steps():
     """The scene on the kp07 reference (its own kernels, velocities desingularised by its Eq. 2.17
     in the observation and at the ball): a flood of 5 env steps stays finite."""

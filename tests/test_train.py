@@ -132,6 +132,20 @@ def test_mlp_policy_trains_without_a_field(tmp_path: Path) -> None:
     assert np.isnan(row["train/autoencoder_loss"])
 
 
+def test_a_policy_file_of_five_sources_loads_with_five_outputs(tmp_path: Path) -> None:
+    """The shallow-water scene's action is its 5 source depths: a policy file of it loads as a
+    5-output policy (the size is the weights'), and acts as saved."""
+    env = make_env("shallow_water", ["solver.nx=20", "solver.ny=12", "solver.threads=1", "scene.steps=5"], num_envs=2)
+    tr = Trainer(env, PolicyConfig(mean_init=[], log_std_init=[-0.5], encoder="none"), ALGO, TrainConfig(seed=0), tmp_path,
+                 horizon=4, meta={"scene": "shallow_water", "grid": [20, 12]})
+    tr.save_policy(tmp_path / "policy.pt")
+    policy, meta = load_policy(tmp_path)
+    assert policy.log_std.shape == (5,) and meta["scene"] == "shallow_water"
+    obs, _ = env.reset(seed=0)
+    with torch.no_grad():
+        np.testing.assert_array_equal(policy.act(obs, deterministic=True), tr.policy.act(obs, deterministic=True))
+
+
 def test_corrupt_or_mismatched_checkpoint_is_refused(tmp_path: Path) -> None:
     tr = _trainer(tmp_path / "run", AlgoConfig(**{**ALGO.__dict__, "iterations": 1}))
     tr.run()
@@ -325,7 +339,12 @@ def test_shipped_controllers_reproduce_their_record_on_all_test_episodes(name: s
     """All 20 test episodes: the recorded score lies within today's interval, and every metric's
     mean within the record's (on unchanged code the two are the same numbers)."""
     record, today = _rescore(name, record_episodes(name), tmp_path)
+    assert record["metric"] in today
+    # a scene trained on fixed episodes also records its score on them under a prefix (shallow water's
+    # targets_, music's sheet_): another scene config than the one `fluidrl play` plays
     for key, (mean, low, high) in record["test"]["metrics"].items():
+        if key not in today and key.split("_", 1)[0] + "_" in ("targets_", "sheet_"):
+            continue
         assert today[key][1] <= mean <= today[key][2], (key, mean, today[key])
         assert low <= today[key][0] <= high, (key, today[key], (mean, low, high))
 

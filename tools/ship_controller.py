@@ -21,6 +21,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "fluidrl" / "controllers"
 TABLE_START, TABLE_END = "<!-- controllers-table -->", "<!-- /controllers-table -->"
+BOOKKEEPING = ("steps", "return", "return_left", "return_right", "progress", "crossed", "server")
+"""Metrics the table leaves to the record (the episode's length and return, who served, ...)."""
 
 
 def record(run: Path, name: str, command: str, metrics: str, note: str) -> dict:
@@ -62,7 +64,9 @@ def table() -> str:
     for path in sorted(SHIPPED.glob("*.json")):
         r = json.loads(path.read_text())
         t, m = r["test"], r["test"]["metrics"]
-        others = ", ".join(f"{k} {_cell(v)}" for k, v in m.items() if k not in (r["metric"], "steps", "return"))
+        # a scene's prefixed evaluations (shallow water's targets_, a game's h2h_) repeat these bookkeeping keys
+        others = ", ".join(f"{k} {_cell(v)}" for k, v in m.items()
+                           if k != r["metric"] and not k.endswith(BOOKKEEPING))
         rows.append(f"| `{r['name']}` | {r['scene']} | {r['grid'][0]} x {r['grid'][1]} | iteration {r['iteration']}, "
                     f"{r['mode']} actions | {t['episodes']} from seed {t['seed']} | {r['metric']} {_cell(m[r['metric']])} "
                     f"| {others} | seed {r['trained']['seed']}, {r['trained']['iterations']} iterations, "

@@ -92,9 +92,13 @@ def learn_runner(bench: BenchConfig):
         train, _, _, scene, reward, solver = learn_recipe(bench, bench.learn_seeds[0])
         if not train.test_episodes:
             return {}
-        sc = build_scene(scene, scene_common_reward(scene.name) or reward, solver, batch=train.test_episodes)
-        players = [make_controller(name, sc, train.test_seed)] * sc.n_agents
-        return {k: list(v) for k, v in evaluate(sc, players, seed=train.test_seed).summary.items()}
+        out: dict = {}
+        # as the trainer's test: each of the scene's evaluation configs, its metrics under its prefix
+        for prefix, config in scene_classes(scene.kind)[1].evaluation_configs(scene).items():
+            sc = build_scene(config, scene_common_reward(scene.name) or reward, solver, batch=train.test_episodes)
+            players = [make_controller(name, sc, train.test_seed)] * sc.n_agents
+            out.update({prefix + k: list(v) for k, v in evaluate(sc, players, seed=train.test_seed).summary.items()})
+        return out
 
     scene_class = scene_classes(learn_recipe(bench, bench.learn_seeds[0])[3].kind)[1]
     return train_seed, scene_class.task_metric, scene_class.lower_is_better, score

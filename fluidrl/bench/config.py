@@ -21,6 +21,8 @@ DEFAULT_CASES = BENCH_CASES[:-2]
 (training runs: tens of minutes a seed) are asked for by name: ``fluidrl bench bench.cases=[learn]``."""
 SCENES = ("balance_smoke_ball", "balance_smoke_cross", "balance_liquid_ball", "balance_liquid_cross", "ballgame_winwin",
           "ballgame_zerosum", "ballgame_winwin_smoke", "ballgame_zerosum_smoke", "music")
+LEARN_SCENES = (*SCENES, "shallow_water")
+"""The scenes the learn case trains: the 2D ones (the scenes bench's) and the shallow-water scene."""
 
 
 @dataclass
@@ -81,7 +83,7 @@ class BenchConfig:
             _check(name in SCENES, f"bench.scenes[{k}]", f"one of {SCENES}", name)
         _check(1 <= self.scene_episodes <= 256, "bench.scene_episodes", "in [1, 256]", self.scene_episodes)
         _check(self.train_scene in SCENES, "bench.train_scene", f"one of {SCENES}", self.train_scene)
-        _check(self.learn_scene in SCENES, "bench.learn_scene", f"one of {SCENES}", self.learn_scene)
+        _check(self.learn_scene in LEARN_SCENES, "bench.learn_scene", f"one of {LEARN_SCENES}", self.learn_scene)
         _check(len(self.learn_seeds) >= 1 and all(0 <= s < 2**31 for s in self.learn_seeds), "bench.learn_seeds",
                "a non-empty list of seeds in [0, 2^31)", self.learn_seeds)
         _check(len(self.train_policies) >= 1, "bench.train_policies", "a non-empty list of conf/policy/ names",

@@ -208,6 +208,55 @@ def _evaluation(cfgs, episodes: int, steps: int) -> dict:
     return {"grid": [nx, ny], **row}
 
 
+KAPPAS = (1e-6, 1e-4, 1e-3, 1e-2)
+"""The desingularisation depths the ``kappa`` study compares (the scene's is 1e-2 m)."""
+
+
+def _kappa(cfgs, episodes: int, flood_steps: int = 125, drain_steps: int = 125) -> dict:
+    """What ``scene.numerics.kappa`` the scene needs, per depth in :data:`KAPPAS`, on the training
+    grid (half the paper's) and the paper's, one core: every source at ``source_max`` for
+    ``flood_steps`` env steps (the flood over the dry crest), then at ``source_min`` for
+    ``drain_steps`` (the films left on the crest drain): the largest |u|, |v| of the
+    desingularised velocity over cells deeper than 1 mm (the thin layers' speeds), the most
+    sub-steps in one env step, a blow-up if there is one; and the scripted controller's success
+    over ``episodes`` seeded episodes on the training grid (100 steps)."""
+    scene, reward, solver = cfgs
+    _threads(1)
+    out: dict = {"flood_steps": flood_steps, "drain_steps": drain_steps, "grids": {}}
+    for nx, ny in ((solver.nx // 2, solver.ny // 2), (solver.nx, solver.ny)):
+        rows = []
+        for kappa in KAPPAS:
+            sc_, rw, so = _with(cfgs, nx=nx, ny=ny)
+            sc_ = dataclasses.replace(sc_, numerics=dataclasses.replace(sc_.numerics, kappa=kappa))
+            row: dict = {"kappa": kappa}
+            try:
+                s = build_scene(sc_, rw, so, batch=1)
+                s.reset([0], [0])
+                speed, most = 0.0, 0
+                t0 = time.perf_counter()
+                for k in range(flood_steps + drain_steps):
+                    s.sim.source_depth[:] = sc_.source_max if k < flood_steps else sc_.source_min
+                    most = max(most, int(s.sim.step(s.dt)[0]))
+                    u, v = s.sim.velocity()
+                    wet = s.sim.depth > 1e-3
+                    if wet.any():
+                        speed = max(speed, float(np.max(np.hypot(u, v)[wet])))
+                row.update(max_speed=speed, max_substeps=most, wall_s=time.perf_counter() - t0)
+            except BlowUp as exc:
+                row["blew_up"] = str(exc).split("; ")[0].rsplit("): ", 1)[-1].strip()
+            if nx == solver.nx // 2:
+                g = (dataclasses.replace(sc_, steps=100), rw, so)
+                esc = build_scene(*g, batch=episodes)
+                try:
+                    ev = evaluate(esc, [scripted_controller(esc)], seed=0)
+                    row["scripted_success"] = list(ev.summary["success"])
+                except BlowUp as exc:
+                    row["scripted_blew_up"] = str(exc).split("; ")[0]
+            rows.append(row)
+        out["grids"][f"{nx}x{ny}"] = rows
+    return out
+
+
 def case_shallow_water(bench, cfgs, full: bool) -> dict:
     """Args: bench (BenchConfig), cfgs the typed (scene, reward, solver) of conf/scene/shallow_water.yaml."""
     scene, reward, solver = cfgs
@@ -221,6 +270,8 @@ def case_shallow_water(bench, cfgs, full: bool) -> dict:
     _threads(threads)
     out["ball_effect"] = _ball_effect(cfgs)
     out["evaluation"] = _evaluation(cfgs, bench.scene_episodes if full else 4, 100)
+    out["kappa"] = _kappa(cfgs, bench.scene_episodes if full else 4)
+    _threads(threads)
     out["load_average_end"] = list(os.getloadavg())
     return out
 
@@ -281,4 +332,11 @@ def shallow_table(res: dict):
         s = r.get("success", [float("nan")] * 3)
         t.add_row(f"{ev['grid'][0]}x{ev['grid'][1]} {name}: success over {r['episodes']} episodes [95 %]",
                   f"{s[0]:.2f} [{s[1]:.2f}, {s[2]:.2f}]", "")
+    kp = res.get("kappa")
+    for grid, rows in (kp or {}).get("grids", {}).items():
+        for r in rows:
+            cell = (r["blew_up"] if "blew_up" in r else
+                    f"|u| <= {r['max_speed']:.2f} m/s, <= {r['max_substeps']} sub-steps"
+                    + (f", scripted {r['scripted_success'][0]:.2f}" if "scripted_success" in r else ""))
+            t.add_row(f"kappa {r['kappa']:g} m, {grid}, flood then drain", cell, "")
     return t

@@ -98,8 +98,9 @@ def load_policy(run_dir: Path, expected: dict | None = None) -> tuple[Policy, di
     meta = data["meta"]
     if expected:
         check_meta(meta, expected, "controller")
+    # the action's size is the weights' (one log-std per output): 3 for a jet, 5 for the shallow-water sources
     policy = Policy(PolicyConfig(**meta["policy"]), {k: tuple(v) for k, v in meta["obs_shapes"].items()},
-                    obs_clip=float(meta.get("obs_clip", 10.0)))
+                    action_dim=int(data["state_dict"]["log_std"].shape[0]), obs_clip=float(meta.get("obs_clip", 10.0)))
     policy.load_state_dict(data["state_dict"])
     policy.eval()
     return policy, meta

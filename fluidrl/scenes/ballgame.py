@@ -287,17 +287,30 @@ class WinWinScene(BallGameScene):
     def __init__(self, config: WinWinConfig, reward, solver, batch: int = 1):
         super().__init__(config, reward, solver, batch)
         self.fell = np.zeros(batch, dtype=bool)
+        self._phi = np.zeros(batch)
+        """(B,) the shaping potential of the last step (``WinWinReward.w_shape``), m."""
+
+    def potential(self) -> np.ndarray:
+        """(B,) -(distance of the ball's centre to the crossing point above the board's top: x = W/2,
+        y = board height + the body's bounding radius), m; 0 when the ball passes over the board."""
+        x, y = self.sim.body_state[:, 0], self.sim.body_state[:, 1]
+        top = self.config.board_height + self.config.body.bounding_radius
+        return -np.hypot(x - self.mid, np.maximum(top - y, 0.0))
 
     def reset_task(self, idx: np.ndarray) -> None:
         super().reset_task(idx)
         self.fell[idx] = False
+        self._phi[idx] = self.potential()[idx]
 
     def task_step(self, events):
         crossed = self._crossed()
         floor, board = events["touch_bottom"] > 0, events["touch_board"] > 0
         events["crossed"] = crossed.astype(np.float64)
+        phi = self.potential()
+        approach, self._phi = phi - self._phi, phi
         terms = winwin_terms(self.reward_weights, crossed.astype(np.float64), self.sim.body_state[:, 3],
-                             (floor | board).astype(np.float64), self.jet_on)
+                             (floor | (board & (self.reward_weights.hit != "floor"))).astype(np.float64), self.jet_on,
+                             approach)
         self.fell |= floor
         return terms, floor
 

@@ -30,6 +30,10 @@ class BalanceReward:
             _check(np.isfinite(getattr(self, k)), f"reward.{k}", "a finite number", getattr(self, k))
 
 
+WINWIN_SIDE_TERMS = ("crossing", "every_step")
+WINWIN_HITS = ("floor_and_board", "floor")
+
+
 @dataclass
 class WinWinReward:
     """Eq. 6 (paper Table 3, win-win)."""
@@ -38,10 +42,24 @@ class WinWinReward:
     w_side: float = 5.0
     w_hit: float = -1.0
     w_e: float = 0.05
+    side: str = "crossing"
+    """How the first term is paid (``winwin_terms``): ``crossing``, on the step the ball crosses the
+    board, w_side (1 - exp(-|v_x|)); ``every_step``, Eq. 6 as printed, w_side exp(|v_x|) on every step."""
+    hit: str = "floor_and_board"
+    """What delta_hit counts: ``floor_and_board`` (Eq. 6: "hits the ground or the guard-board"), or
+    ``floor`` (a training option: a touch of the board is free)."""
+
+    w_shape: float = 0.0
+    """Not in the paper (a training option): potential-based shaping (Ng, Harada & Russell 1999),
+    w_shape (phi(s') - phi(s)) with phi = -(the ball centre's distance to the point above the
+    board's top where a crossing passes), m; an episode's shaping sums to phi(end) - phi(start)."""
 
     def validate(self) -> None:
         _check(self.w_side >= 0.0, "reward.w_side", ">= 0 (it rewards a crossing)", self.w_side)
+        _check(self.w_shape >= 0.0, "reward.w_shape", ">= 0 (a weight on the approach to the board's top)", self.w_shape)
         _check(self.w_hit <= 0.0, "reward.w_hit", "<= 0 (it penalises a fall or a board hit)", self.w_hit)
+        _check(self.side in WINWIN_SIDE_TERMS, "reward.side", f"one of {WINWIN_SIDE_TERMS}", self.side)
+        _check(self.hit in WINWIN_HITS, "reward.hit", f"one of {WINWIN_HITS}", self.hit)
 
 
 @dataclass
@@ -113,7 +131,7 @@ def balance_terms(w: BalanceReward, centre: np.ndarray, velocity: np.ndarray, je
 
 
 def winwin_terms(w: WinWinReward, crossed: np.ndarray, vx: np.ndarray, hit: np.ndarray,
-                 jet_on: np.ndarray) -> dict[str, np.ndarray]:
+                 jet_on: np.ndarray, approach: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """Eq. 6 for both players: (B, 2) per term, column 0 the left player.
 
     Reading of the first term. Literally w_side exp(|e0^T v|) pays at least w_side on every step
@@ -124,15 +142,24 @@ def winwin_terms(w: WinWinReward, crossed: np.ndarray, vx: np.ndarray, hit: np.n
     board's plane x = W/2 above it (``crossed``), and grows with the crossing speed but stays
     bounded, w_side (1 - exp(-|e0^T v|)); a slow crossing earns little, a fast one up to w_side.
     delta_hit is the onset of a contact with the floor or the board (one penalty per impact).
+    ``w.side == "every_step"`` pays the term as printed instead (a training option: every step the
+    ball is in play earns at least w_side, so keeping it up is paid as well as moving it across).
 
     Args:
         crossed: (B,) 1 on a crossing step. vx: (B,) e0^T v, m/s. hit: (B,) delta_hit in {0, 1}.
         jet_on: (B, 2) each player's delta_jet.
+        approach: (B,) phi(s') - phi(s) of ``w.w_shape``'s potential, m (None: no shaping term).
     """
-    side = w.w_side * crossed * (1.0 - np.exp(-np.abs(vx)))
-    return {"side": np.repeat(side[:, None], 2, axis=1),
-            "hit": np.repeat((w.w_hit * hit)[:, None], 2, axis=1),
-            "effort": w.w_e * (1.0 - jet_on)}
+    if w.side == "every_step":
+        side = w.w_side * np.exp(np.abs(vx))
+    else:
+        side = w.w_side * crossed * (1.0 - np.exp(-np.abs(vx)))
+    terms = {"side": np.repeat(side[:, None], 2, axis=1),
+             "hit": np.repeat((w.w_hit * hit)[:, None], 2, axis=1),
+             "effort": w.w_e * (1.0 - jet_on)}
+    if w.w_shape and approach is not None:
+        terms["shape"] = np.repeat((w.w_shape * approach)[:, None], 2, axis=1)
+    return terms
 
 
 def zerosum_terms(loser: np.ndarray) -> dict[str, np.ndarray]:

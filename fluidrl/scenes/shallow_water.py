@@ -38,7 +38,7 @@ in the first iteration and then fixed).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -232,6 +232,14 @@ class ShallowWaterScene(SceneBase):
     @classmethod
     def check_solver(cls, solver: SolverConfig, spec: ShallowNumerics) -> None:
         ShallowWaterSolver.check(spec, solver.nx)
+
+    @classmethod
+    def evaluation_configs(cls, config: ShallowWaterConfig) -> dict:
+        """Trained on fixed targets (Section 5.4), the scene is scored on fresh ones, and on the
+        training targets under ``targets_`` (evaluation member b has training member b's target)."""
+        if not config.fixed_targets:
+            return {"": config}
+        return {"": replace(config, fixed_targets=False), "targets_": config}
 
     @classmethod
     def actions(cls, config: ShallowWaterConfig) -> Actions:
