@@ -328,8 +328,9 @@ def shallow_speed_table() -> str:
     for name in ("scripted", "random"):
         r = ev[name]
         s = r["success"]
-        rows.append(f"| {name}, {ev['grid'][0]} x {ev['grid'][1]}, {r['episodes']} seeded episodes of at most {r['steps']} "
-                    f"steps: success [95 % Wilson] | {s[0]:.2f} [{s[1]:.2f}, {s[2]:.2f}] ({r['successes']}/{r['episodes']}) | |")
+        rows.append(f"| {name}, {ev['grid'][0]} x {ev['grid'][1]}, {r['episodes']} seeded episodes (seeds 0..), "
+                    f"{r['steps'][0]:.1f} steps on average: success [95 % Wilson] | {s[0]:.2f} [{s[1]:.2f}, {s[2]:.2f}] "
+                    f"({r['successes']}/{r['episodes']}) | |")
     la0, la1 = res["load_average_start"][0], res["load_average_end"][0]
     rows.append(f"\n`{SHALLOW_BENCH}`: {machine.get('cpu_model', '?')}, {machine.get('cores', '?')} cores, "
                 f"{machine.get('date', '?')}; numba {res['threads_available']} threads; one-minute load average "
