@@ -129,13 +129,17 @@ def _env_rates(cfgs, batch: int, threads: int, windows: int, steps: int = 5) -> 
     return out
 
 
+def _what_blew_up(exc: BlowUp) -> str:
+    # "blow-up in scene ... (t = ..., batch member b): <what>; state not dumped" -> <what>
+    return str(exc).split("; ")[0].rsplit("): ", 1)[-1].strip()
+
+
 def _guard(fn, *args, **kw) -> dict:
     """fn's result, or {"blew_up": message} when the scheme blows up on the case."""
     try:
         return fn(*args, **kw)
     except BlowUp as exc:
-        # "blow-up in scene ... (t = ..., batch member b): <what>; state not dumped" -> <what>
-        return {"blew_up": str(exc).split("; ")[0].rsplit("): ", 1)[-1].strip()}
+        return {"blew_up": _what_blew_up(exc)}
 
 
 def _study(fn, ns, scheme: str, **kw) -> dict:
@@ -243,7 +247,7 @@ def _kappa(cfgs, episodes: int, flood_steps: int = 125, drain_steps: int = 125) 
                         speed = max(speed, float(np.max(np.hypot(u, v)[wet])))
                 row.update(max_speed=speed, max_substeps=most, wall_s=time.perf_counter() - t0)
             except BlowUp as exc:
-                row["blew_up"] = str(exc).split("; ")[0].rsplit("): ", 1)[-1].strip()
+                row["blew_up"] = _what_blew_up(exc)
             if nx == solver.nx // 2:
                 g = (dataclasses.replace(sc_, steps=100), rw, so)
                 esc = build_scene(*g, batch=episodes)
@@ -251,7 +255,7 @@ def _kappa(cfgs, episodes: int, flood_steps: int = 125, drain_steps: int = 125) 
                     ev = evaluate(esc, [scripted_controller(esc)], seed=0)
                     row["scripted_success"] = list(ev.summary["success"])
                 except BlowUp as exc:
-                    row["scripted_blew_up"] = str(exc).split("; ")[0]
+                    row["scripted_blew_up"] = _what_blew_up(exc)
             rows.append(row)
         out["grids"][f"{nx}x{ny}"] = rows
     return out
